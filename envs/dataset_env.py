@@ -1,0 +1,252 @@
+"""``VisNav-Real-v0``: navigation by lookup in a dataset of images captured on the lattice.
+
+Semantics follow A2C-VN's image-collection environment (see docs/DATASETS.md):
+
+- a grid cell is usable when all 4 headings have at least one image; the agent moves only
+  between usable cells;
+- goals are the states facing an unusable cell or the grid's edge (distinctive target views);
+- each step shows a random one of the images stored for the state (with ``augment=True`` a
+  random stored augmentation, or one made on the fly when the file stores none); the goal image
+  is drawn once per episode;
+- success is the shared contract's: terminate within 0.3 m of the goal, facing its heading.
+
+World position of grid cell (i, j): ``origin + (i, j) * cell_size`` metres, with ``origin`` and
+``cell_size`` from the file's attributes (A2C-VN's file has none: 0.2 m, and the origin is the
+median offset between its stored map positions and their cells).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from sb3_aux.envs.augmentation import Augmenter
+from sb3_aux.envs.dataset_format import NavDataset, load_dataset, open_dataset_file, resolution_groups
+from sb3_aux.envs.lattice import FORWARD, HEADING_STEPS, N_HEADINGS, LatticeGraph
+from sb3_aux.envs.nav_env import MAX_DEPTH, LatticeNavEnv
+
+MAP_CELL_PIXELS = 16
+"""Side of one grid cell in :func:`lattice_map_image` pictures."""
+
+
+@dataclass(frozen=True)
+class PreparedDataset:
+    """A dataset laid out for per-step lookups; shared, read-only, by every env of a process."""
+
+    path: Path
+    source: str
+    group: str
+    """The file's ``{H}x{W}`` group the images come from."""
+    depth_scale: float
+    """Metres per depth unit of the file (for its stored augmentations)."""
+    images: np.ndarray
+    """(N, 3, R, R) uint8 RGB at the environment's resolution, read-only."""
+    depths: np.ndarray
+    """(N, 1, R, R) float32 metres clipped to MAX_DEPTH, read-only."""
+    graph: LatticeGraph
+    slot_images: np.ndarray
+    """(S, K) image indices per lattice state, valid entries first."""
+    slot_counts: np.ndarray
+    """(S,) number of valid entries of each row of ``slot_images``."""
+
+    @functools.cached_property
+    def images_hwc(self) -> np.ndarray:
+        """(N, R, R, 3) uint8: the layout opencv augments in (built on first use)."""
+        return _read_only(np.ascontiguousarray(self.images.transpose(0, 2, 3, 1)))
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
+
+
+def _resize_images(images: np.ndarray, resolution: int) -> np.ndarray:
+    """(N, H, W, 3) uint8 -> (N, R, R, 3) with area interpolation (no-op when already R x R)."""
+    if images.shape[1:3] == (resolution, resolution):
+        return images
+    return np.stack([cv2.resize(image, (resolution, resolution), interpolation=cv2.INTER_AREA) for image in images])
+
+
+def _depths_in_metres(depths: np.ndarray, scale: float, resolution: int) -> np.ndarray:
+    """(N, H, W) raw depth -> (N, R, R) float32 metres, clipped to [0, MAX_DEPTH].
+
+    Nearest-neighbour resizing: blending depths across an object's edge would invent surfaces.
+    """
+    metres = np.clip(depths.astype(np.float32) * np.float32(scale), 0.0, MAX_DEPTH)
+    if metres.shape[1:3] == (resolution, resolution):
+        return metres
+    return np.stack([cv2.resize(d, (resolution, resolution), interpolation=cv2.INTER_NEAREST) for d in metres])
+
+
+def _group_for(path: Path, resolution: int) -> str:
+    """The file's ``RxR`` group if it has one, else its largest (resized on load)."""
+    with open_dataset_file(path) as file:
+        groups = resolution_groups(file)
+    wanted = f"{resolution}x{resolution}"
+    return wanted if wanted in groups else (groups[0] if groups else wanted)
+
+
+@functools.lru_cache(maxsize=4)
+def _prepare(path: str, modified_ns: int, resolution: int) -> PreparedDataset:
+    """Load and lay out a dataset once per process (``modified_ns`` invalidates a rewritten file)."""
+    file_path = Path(path)
+    dataset = load_dataset(file_path, group=_group_for(file_path, resolution), with_augmentations=False)
+    graph = LatticeGraph(dataset.usable_cells(), origin=dataset.origin, cell_size=dataset.cell_size)
+    per_state = dataset.grid[graph.cells[:, 0], graph.cells[:, 1]].reshape(graph.n_states, -1)
+    # Valid entries first, in their stored order, so a draw below the count picks a stored image.
+    per_state = np.take_along_axis(per_state, np.argsort(per_state < 0, axis=1, kind="stable"), axis=1)
+    images = _resize_images(dataset.images, resolution)
+    return PreparedDataset(
+        path=file_path,
+        source=dataset.source,
+        group=dataset.group,
+        depth_scale=dataset.depth_scale,
+        images=_read_only(np.ascontiguousarray(images.transpose(0, 3, 1, 2))),
+        depths=_read_only(_depths_in_metres(dataset.depths, dataset.depth_scale, resolution)[:, None]),
+        graph=graph,
+        slot_images=_read_only(per_state),
+        slot_counts=_read_only((per_state >= 0).sum(axis=1)),
+    )
+
+
+_announced: set[str] = set()
+
+
+class DatasetNavEnv(LatticeNavEnv):
+    """Target-driven navigation in a compiled image dataset (``VisNav-Real-v0``).
+
+    :param dataset_path: compiled ``.hdf5`` file (A2C-VN's ``turtle_room_compiled.hdf5`` reads
+        unchanged); ``None`` uses the bundled default dataset, built on first use.
+    :param augment: show augmented images (stored ones when the file has them, else made on the fly).
+    :param resolution: image side R in pixels; a file without an ``RxR`` group is resized on load.
+    :param complexity: curriculum bound in [0, 1] on the start-to-goal shortest path.
+    :param render_mode: ``None`` or ``"rgb_array"``.
+    :param verbose: 1 prints which dataset is used (once per process and file), 0 is silent.
+    """
+
+    def __init__(
+        self,
+        dataset_path: str | os.PathLike | None = None,
+        augment: bool = True,
+        resolution: int = 84,
+        complexity: float = 1.0,
+        render_mode: str | None = None,
+        verbose: int = 1,
+    ):
+        super().__init__(resolution=resolution, complexity=complexity, render_mode=render_mode)
+        if dataset_path is None:
+            from sb3_aux.envs.dataset_tools import default_dataset_path  # imports pybullet: only when needed
+
+            dataset_path = default_dataset_path(resolution=self.resolution)
+        path = Path(dataset_path).expanduser().resolve()
+        if not path.is_file():
+            open_dataset_file(path)  # raises the clear missing-file / folder error
+        self.dataset_path = path
+        self.augment = bool(augment)
+        self._data = _prepare(str(path), path.stat().st_mtime_ns, self.resolution)
+        self.graph = self._data.graph
+        # A state faces an unusable cell or the edge exactly when its forward move is blocked.
+        states = np.arange(self.graph.n_states)
+        self.goal_candidates = states[self.graph.transitions[:, FORWARD] == states]
+        if self.goal_candidates.size == 0:
+            raise ValueError(f"Dataset {os.fspath(path)!r} has no state facing a wall or edge to use as a goal.")
+        self._file = self._stored_augmentations = None
+        if self.augment:
+            self._open_stored_augmentations()
+            self._augmenter = Augmenter(self.resolution, self.resolution)
+        if verbose and str(path) not in _announced:
+            _announced.add(str(path))
+            data = self._data
+            print(
+                f"VisNav-Real-v0: using dataset {path} ({data.source}; {len(self.graph.cells)} usable cells, "
+                f"{len(data.images)} images, group {data.group}, "
+                f"{'stored' if self._stored_augmentations else 'on-the-fly' if self.augment else 'no'} augmentation)"
+            )
+
+    def _open_stored_augmentations(self) -> None:
+        """Keep this env's own read-only handle on the file's augmented arrays, if it has them."""
+        file = open_dataset_file(self.dataset_path)
+        group = file[self._data.group]
+        if "augmented_images" in group:
+            self._file = file
+            self._stored_augmentations = (group["augmented_images"], group["augmented_depths"])
+        else:
+            file.close()
+
+    # --- the world ---------------------------------------------------------------------------
+    def _begin_episode(self, reseeded: bool) -> None:
+        """The world never changes: graph and goal candidates are set once in ``__init__``."""
+
+    def _draw_image_index(self, state: int) -> int:
+        count = self._data.slot_counts[state]
+        return int(self._data.slot_images[state, int(self.np_random.random() * count)])
+
+    def _view_of_image(self, index: int) -> tuple[np.ndarray, np.ndarray]:
+        """(3, R, R) uint8 and (1, R, R) float32 metres of stored image ``index``, augmented if asked."""
+        data = self._data
+        if not self.augment:
+            return data.images[index].copy(), data.depths[index].copy()
+        if self._stored_augmentations is not None:
+            images, depths = self._stored_augmentations
+            copy = int(self.np_random.random() * images.shape[1])
+            image = _resize_images(images[index, copy][None], self.resolution)[0]
+            depth = _depths_in_metres(depths[index, copy][None], data.depth_scale, self.resolution)[0]
+        else:
+            image, depth = self._augmenter(data.images_hwc[index], data.depths[index, 0].copy(), self.np_random)
+            np.minimum(depth, MAX_DEPTH, out=depth)
+        return np.ascontiguousarray(image.transpose(2, 0, 1)), depth[None]
+
+    def _view(self, state: int) -> tuple[np.ndarray, np.ndarray]:
+        return self._view_of_image(self._draw_image_index(state))
+
+    def _goal_view(self, state: int) -> np.ndarray:
+        return self._view_of_image(self._draw_image_index(state))[0]
+
+    def top_down_map(self, trajectory: bool = True) -> np.ndarray:
+        return lattice_map_image(
+            self.graph, agent_state=self.state, goal_state=self.goal_state, trajectory=self.trajectory if trajectory else ()
+        )
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = self._stored_augmentations = None
+        super().close()
+
+
+def lattice_map_image(
+    graph: LatticeGraph,
+    agent_state: int | None = None,
+    goal_state: int | None = None,
+    trajectory: list[int] | tuple[int, ...] = (),
+    cell_pixels: int = MAP_CELL_PIXELS,
+) -> np.ndarray:
+    """(Y*p, X*p, 3) uint8 picture of a lattice from above, x to the right and y up.
+
+    Usable cells light grey, others dark; the path in blue, the goal as a green arrow and the
+    agent as a red one (arrows point along the heading).
+    """
+    p = cell_pixels
+    x_cells, y_cells = graph.usable.shape
+    shade = np.where(graph.usable.T[::-1], 215, 60).astype(np.uint8)  # rows: y from the top down
+    picture = cv2.cvtColor(cv2.resize(shade, (x_cells * p, y_cells * p), interpolation=cv2.INTER_NEAREST), cv2.COLOR_GRAY2RGB)
+
+    def centre(state: int) -> tuple[int, int]:
+        i, j = graph.cells[state // N_HEADINGS]
+        return int(i * p + p // 2), int((y_cells - 1 - j) * p + p // 2)
+
+    if len(trajectory) > 1:
+        points = np.array([centre(s) for s in trajectory], dtype=np.int32)
+        cv2.polylines(picture, [points], isClosed=False, color=(40, 90, 230), thickness=max(1, p // 8))
+    for state, colour in ((goal_state, (30, 170, 60)), (agent_state, (220, 40, 40))):
+        if state is not None:
+            x, y = centre(state)
+            dx, dy = HEADING_STEPS[state % N_HEADINGS] * (p * 0.4)
+            cv2.arrowedLine(picture, (int(x - dx), int(y + dy)), (int(x + dx), int(y - dy)), colour,
+                            thickness=max(1, p // 6), tipLength=0.5)
+    return picture

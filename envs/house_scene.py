@@ -1,0 +1,271 @@
+"""PyBullet scene of a house layout, and its first-person camera.
+
+The whole static house (walls, floors, ceilings, furniture, decorations) is merged into one
+mesh with one texture (the atlas), so TinyRenderer draws it in a single call; only the few
+pybullet_data meshes are separate bodies.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+
+import numpy as np
+import pybullet_data
+
+from sb3_aux.envs import textures
+from sb3_aux.envs.house_layout import DOOR_HEIGHT, WALL_HEIGHT, HouseLayout, Material, Part
+
+CAMERA_HEIGHT = 1.0
+FIELD_OF_VIEW = 90.0
+NEAR, FAR = 0.05, 20.0
+RENDERERS = ("tiny", "egl")
+_CYLINDER_SIDES = 10
+
+
+class MeshBuilder:
+    """Accumulates textured, flat-shaded triangles: vertices, normals, uvs (N, .) and indices."""
+
+    def __init__(self) -> None:
+        self.vertices: list[np.ndarray] = []
+        self.normals: list[np.ndarray] = []
+        self.uvs: list[np.ndarray] = []
+        self.count = 0
+        self.indices: list[np.ndarray] = []
+
+    def quad(self, corners: np.ndarray, normal: np.ndarray, uv: np.ndarray) -> None:
+        """One quad from (4, 3) corners in counter-clockwise order seen from ``normal``'s side."""
+        self.vertices.append(corners)
+        self.normals.append(np.repeat(normal[None], 4, axis=0))
+        self.uvs.append(uv)
+        self.indices.append(self.count + np.array([0, 1, 2, 0, 2, 3]))
+        self.count += 4
+
+    def textured_quad(self, origin, u_axis, v_axis, normal, material: Material, tile: float | None) -> None:
+        """A rectangle ``origin + s u_axis + t v_axis``; textured slots repeat every ``tile`` metres.
+
+        The atlas cannot wrap, so a repeating texture is drawn as several quads of one tile each.
+        """
+        origin, u_axis, v_axis, normal = (np.asarray(a, dtype=np.float64) for a in (origin, u_axis, v_axis, normal))
+        if material.colour is not None:
+            u, v = textures.palette_uv(material.colour)
+            self.quad(_corners(origin, u_axis, v_axis), normal, np.array([[u, v]] * 4))
+            return
+        u0, v0, u1, v1 = textures.slot_uv_rect(material.slot)
+        length_u, length_v = np.linalg.norm(u_axis), np.linalg.norm(v_axis)
+        steps_u = [0.0, 1.0] if tile is None else _tile_edges(length_u, tile)
+        steps_v = [0.0, 1.0] if tile is None else _tile_edges(length_v, tile)
+        for a, b in zip(steps_u[:-1], steps_u[1:]):
+            for c, d in zip(steps_v[:-1], steps_v[1:]):
+                corner = origin + a * u_axis + c * v_axis
+                span_u, span_v = (b - a) * u_axis, (d - c) * v_axis
+                # A partial tile shows the matching part of the texture, not a squeezed copy.
+                fu = 1.0 if tile is None else (b - a) * length_u / tile
+                fv = 1.0 if tile is None else (d - c) * length_v / tile
+                ue, ve = u0 + fu * (u1 - u0), v0 + fv * (v1 - v0)
+                uv = np.array([[u0, v0], [ue, v0], [ue, ve], [u0, ve]])
+                self.quad(_corners(corner, span_u, span_v), normal, uv)
+
+    def part(self, part: Part) -> None:
+        centre = np.asarray(part.centre)
+        hx, hy, hz = part.half_extents
+        if part.shape == "box":
+            self.box(centre - (hx, hy, hz), centre + (hx, hy, hz), part.material, faces="all")
+        elif part.shape == "cylinder":
+            self._revolved(centre, hx, hz, part.material, sphere=False)
+        else:
+            self._revolved(centre, hx, hx, part.material, sphere=True)
+
+    def box(self, low, high, material: Material, faces: str = "all", face_materials=None, tile=None) -> None:
+        """An axis-aligned box; ``faces="sides"`` leaves out top and bottom (walls)."""
+        x0, y0, z0 = low
+        x1, y1, z1 = high
+        sides = [
+            ((x1, y0, z0), (0, y1 - y0, 0), (1, 0, 0)),
+            ((x0, y1, z0), (0, y0 - y1, 0), (-1, 0, 0)),
+            ((x1, y1, z0), (x0 - x1, 0, 0), (0, 1, 0)),
+            ((x0, y0, z0), (x1 - x0, 0, 0), (0, -1, 0)),
+        ]
+        for k, (origin, u_axis, normal) in enumerate(sides):
+            face_material = material if face_materials is None else face_materials[k]
+            self.textured_quad(origin, u_axis, (0, 0, z1 - z0), normal, face_material, tile)
+        if faces == "all":
+            self.textured_quad((x0, y0, z1), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, 1), material, None)
+
+    def _revolved(self, centre: np.ndarray, radius: float, half_height: float, material: Material, sphere: bool) -> None:
+        """A low-poly cylinder (with top cap) or sphere (stacked bands) around the z axis."""
+        angles = np.linspace(0, 2 * np.pi, _CYLINDER_SIDES + 1)
+        if sphere:
+            latitudes = np.linspace(-np.pi / 2, np.pi / 2, 6)
+            rings = [(radius * np.cos(a), centre[2] + radius * np.sin(a)) for a in latitudes]
+        else:
+            rings = [(radius, centre[2] - half_height), (radius, centre[2] + half_height)]
+        u, v = (textures.palette_uv(material.colour) if material.colour is not None else
+                np.mean(np.reshape(textures.slot_uv_rect(material.slot), (2, 2)), axis=0))
+        uv = np.array([[u, v]] * 4)
+        for (r0, z0), (r1, z1) in zip(rings[:-1], rings[1:]):
+            for a, b in zip(angles[:-1], angles[1:]):
+                corners = np.array([
+                    (centre[0] + r0 * np.cos(a), centre[1] + r0 * np.sin(a), z0),
+                    (centre[0] + r0 * np.cos(b), centre[1] + r0 * np.sin(b), z0),
+                    (centre[0] + r1 * np.cos(b), centre[1] + r1 * np.sin(b), z1),
+                    (centre[0] + r1 * np.cos(a), centre[1] + r1 * np.sin(a), z1),
+                ])
+                normal = corners.mean(axis=0) - centre
+                if not sphere:
+                    normal[2] = 0.0
+                self.quad(corners, normal, uv)
+        if not sphere:
+            top = centre[2] + half_height
+            for a, b in zip(angles[:-1], angles[1:]):
+                corners = np.array([
+                    (centre[0], centre[1], top), (centre[0], centre[1], top),
+                    (centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a), top),
+                    (centre[0] + radius * np.cos(b), centre[1] + radius * np.sin(b), top),
+                ])
+                self.quad(corners[[0, 2, 3, 1]], np.array([0.0, 0.0, 1.0]), uv)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        return (np.concatenate(self.vertices), np.concatenate(self.normals), np.concatenate(self.uvs),
+                np.concatenate(self.indices))
+
+
+def _corners(origin: np.ndarray, u_axis: np.ndarray, v_axis: np.ndarray) -> np.ndarray:
+    return np.array([origin, origin + u_axis, origin + u_axis + v_axis, origin + v_axis])
+
+
+def _tile_edges(length: float, tile: float) -> list[float]:
+    """Fractions of a side of ``length`` metres at which tiles of ``tile`` metres start."""
+    edges = list(np.arange(0.0, length, tile) / length) + [1.0]
+    return edges if edges[-2] < 1.0 - 1e-9 else edges[:-1]
+
+
+def house_mesh(layout: HouseLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Vertices (N, 3), normals (N, 3), uvs (N, 2) and triangle indices (T*3,) of the static house."""
+    mesh = MeshBuilder()
+    for room in layout.rooms:
+        x0, y0, x1, y1 = room.bounds
+        floor = Material(slot=room.floor_slot)
+        mesh.textured_quad((x0, y0, 0), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, 1), floor, tile=1.0)
+        ceiling = Material(slot=layout.ceiling_slot)
+        mesh.textured_quad((x0, y1, WALL_HEIGHT), (x1 - x0, 0, 0), (0, y0 - y1, 0), (0, 0, -1), ceiling, tile=2.0)
+
+    def room_material(point: np.ndarray) -> Material:
+        for room in layout.rooms:
+            rx0, ry0, rx1, ry1 = room.bounds
+            if rx0 <= point[0] <= rx1 and ry0 <= point[1] <= ry1:
+                return Material(slot=room.wall_slot)
+        return layout.door_frame
+
+    normals = np.array([(1, 0), (-1, 0), (0, 1), (0, -1)], dtype=np.float64)
+    for x0, y0, x1, y1 in layout.walls:
+        centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
+        half = np.array([(x1 - x0) / 2, (y1 - y0) / 2])
+        # Each face takes the wallpaper of the room it faces (door jambs take the frame colour).
+        faces = [room_material(centre + n * (half + 0.01) * np.abs(n)) for n in normals]
+        mesh.box((x0, y0, 0), (x1, y1, WALL_HEIGHT), layout.door_frame, faces="sides", face_materials=faces, tile=1.0)
+    for x0, y0, x1, y1 in layout.doors:
+        centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
+        half = np.array([(x1 - x0) / 2, (y1 - y0) / 2])
+        faces = [room_material(centre + n * (half + 0.01) * np.abs(n)) for n in normals]
+        mesh.box((x0, y0, DOOR_HEIGHT), (x1, y1, WALL_HEIGHT), layout.door_frame, faces="sides", face_materials=faces, tile=1.0)
+        mesh.textured_quad((x0, y0, DOOR_HEIGHT), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, -1), layout.door_frame, None)
+        mesh.textured_quad((x0, y0, 0.001), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, 1), layout.door_frame, None)
+    for item in layout.items:
+        for part in item.parts:
+            mesh.part(part)
+    return mesh.arrays()
+
+
+class HouseScene:
+    """One PyBullet client showing one house at a time, with a first-person camera.
+
+    :param resolution: image side in pixels.
+    :param renderer: "tiny" (TinyRenderer, CPU) or "egl" (OpenGL through EGL, for GPU machines).
+    """
+
+    def __init__(self, resolution: int, renderer: str = "tiny"):
+        if renderer not in RENDERERS:
+            raise ValueError(f"renderer must be one of {RENDERERS} ('egl' needs a GPU), got {renderer!r}.")
+        with _quiet_stdout():
+            import pybullet
+            from pybullet_utils import bullet_client
+
+            self.client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+        self._p = pybullet
+        self.resolution = resolution
+        self.renderer_flag = pybullet.ER_TINY_RENDERER
+        if renderer == "egl":
+            self._load_egl()
+        self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
+        self._atlas_path = textures.atlas_path()
+        self.projection = self.client.computeProjectionMatrixFOV(FIELD_OF_VIEW, 1.0, NEAR, FAR)
+        self.layout: HouseLayout | None = None
+
+    def _load_egl(self) -> None:
+        import pkgutil
+
+        egl = pkgutil.get_loader("eglRenderer")
+        plugin = self.client.loadPlugin(egl.get_filename(), "_eglRendererPlugin") if egl else -1
+        if plugin < 0:
+            raise RuntimeError("renderer='egl' could not load PyBullet's EGL plugin; use renderer='tiny'.")
+        self.renderer_flag = self._p.ER_BULLET_HARDWARE_OPENGL
+
+    def show(self, layout: HouseLayout) -> None:
+        """Replace the scene by ``layout``'s house."""
+        client = self.client
+        # A reset frees the previous house's meshes; it also drops textures, so reload the atlas.
+        client.resetSimulation()
+        texture = client.loadTexture(self._atlas_path)
+        vertices, normals, uvs, indices = house_mesh(layout)
+        shape = client.createVisualShape(
+            self._p.GEOM_MESH, vertices=vertices.tolist(), indices=indices.tolist(), uvs=uvs.tolist(),
+            normals=normals.tolist(),
+        )
+        body = client.createMultiBody(baseVisualShapeIndex=shape)
+        client.changeVisualShape(body, -1, textureUniqueId=texture, rgbaColor=[1, 1, 1, 1])
+        for item in layout.items:
+            if item.mesh is not None:
+                x, y, z, yaw, scale = item.mesh_pose
+                mesh = client.createVisualShape(self._p.GEOM_MESH, fileName=item.mesh, meshScale=[scale] * 3)
+                orientation = client.getQuaternionFromEuler([np.pi / 2, 0, yaw])
+                client.createMultiBody(baseVisualShapeIndex=mesh, basePosition=[x, y, z], baseOrientation=orientation)
+        self.layout = layout
+
+    def render(self, x: float, y: float, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+        """Camera at (x, y, 1 m) looking along ``yaw``: RGB (H, W, 3) uint8 and depth (H, W) float32 m."""
+        eye = [x, y, CAMERA_HEIGHT]
+        target = [x + np.cos(yaw), y + np.sin(yaw), CAMERA_HEIGHT]
+        view = self.client.computeViewMatrix(eye, target, [0, 0, 1])
+        side = self.resolution
+        _, _, rgba, z_buffer, _ = self.client.getCameraImage(
+            side, side, view, self.projection, renderer=self.renderer_flag, shadow=0,
+            lightDirection=self.layout.light_direction, flags=self._p.ER_NO_SEGMENTATION_MASK,
+        )
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(side, side, 4)[:, :, :3]
+        z_buffer = np.asarray(z_buffer, dtype=np.float32).reshape(side, side)
+        depth = FAR * NEAR / (FAR - (FAR - NEAR) * z_buffer)
+        return rgb, depth
+
+    def close(self) -> None:
+        with contextlib.suppress(Exception):
+            self.client.disconnect()
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """PyBullet prints a build banner on import and connect; keep it out of users' output."""
+    sys.stdout.flush()
+    try:
+        stdout = os.dup(1)
+    except OSError:
+        yield
+        return
+    with open(os.devnull, "w") as devnull:
+        os.dup2(devnull.fileno(), 1)
+        try:
+            yield
+        finally:
+            os.dup2(stdout, 1)
+            os.close(stdout)

@@ -1,0 +1,217 @@
+"""The environment logic shared by the house and dataset environments.
+
+Subclasses supply the world (a :class:`~sb3_aux.envs.lattice.LatticeGraph`, the goal
+candidates and the views); this class owns the episode: goal and start sampling under the
+curriculum, moves, reward, observations and ``info``. See docs/ENVIRONMENTS.md.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import cv2
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from sb3_aux.envs.lattice import FORWARD, BACKWARD, N_ACTIONS, TERMINATE, LatticeGraph
+
+MIN_RESOLUTION = 36
+"""Smallest image side the policy's convolutions accept (8x8 stride 4, then 4x4 stride 2)."""
+MAX_DEPTH = 10.0
+"""Depth observations are clipped to this range in metres."""
+SUCCESS_REWARD = 1.0
+WRONG_TERMINATE_REWARD = -0.1
+RENDER_PANEL = 256
+"""Height in pixels of each panel of ``render()``."""
+
+
+def check_resolution(resolution: int) -> int:
+    if isinstance(resolution, bool) or not isinstance(resolution, (int, np.integer)):
+        raise TypeError(f"resolution must be an int (image side in pixels), got {resolution!r}.")
+    if resolution < MIN_RESOLUTION:
+        raise ValueError(
+            f"resolution={resolution} is too small: the policy needs images of at least "
+            f"{MIN_RESOLUTION}x{MIN_RESOLUTION} pixels (the default is 84)."
+        )
+    return int(resolution)
+
+
+def check_complexity(complexity: float) -> float:
+    if not 0.0 <= float(complexity) <= 1.0:
+        raise ValueError(f"complexity must lie in [0, 1] (1 = no curriculum bound), got {complexity!r}.")
+    return float(complexity)
+
+
+def navigation_observation_space(resolution: int) -> spaces.Dict:
+    """The observation space every sb3-aux environment uses, for square images of this side."""
+    image = spaces.Box(0, 255, (3, resolution, resolution), dtype=np.uint8)
+    return spaces.Dict(
+        {
+            "image": image,
+            "goal": image,
+            "depth": spaces.Box(0.0, MAX_DEPTH, (1, resolution, resolution), dtype=np.float32),
+            "last_action": spaces.Box(0.0, 1.0, (N_ACTIONS,), dtype=np.float32),
+            "last_reward": spaces.Box(-1.0, 1.0, (1,), dtype=np.float32),
+        }
+    )
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
+
+
+_NO_ACTION = _read_only(np.zeros(N_ACTIONS, dtype=np.float32))
+_ONE_HOT_ACTIONS = [_read_only(np.eye(N_ACTIONS, dtype=np.float32)[a]) for a in range(N_ACTIONS)]
+
+
+class LatticeNavEnv(gym.Env):
+    """Target-driven navigation on a 0.2 m lattice with 4 headings (docs/ENVIRONMENTS.md).
+
+    :param resolution: side H = W of the image observations in pixels.
+    :param complexity: curriculum bound tau in [0, 1] on the start-to-goal shortest path.
+    :param render_mode: ``None`` or ``"rgb_array"``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
+    graph: LatticeGraph
+    """The lattice of the current world; subclasses set it in :meth:`_begin_episode`."""
+    goal_candidates: np.ndarray
+    """States that may be drawn as goals in the current world."""
+
+    _DISTANCE_CACHE_SIZE = 256
+
+    def __init__(self, resolution: int = 84, complexity: float = 1.0, render_mode: str | None = None):
+        super().__init__()
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}.")
+        self.resolution = check_resolution(resolution)
+        self.complexity = check_complexity(complexity)
+        self.render_mode = render_mode
+        self.observation_space = navigation_observation_space(self.resolution)
+        self.action_space = spaces.Discrete(N_ACTIONS)
+        self._distance_cache: dict[int, np.ndarray] = {}
+        self._distance_graph: LatticeGraph | None = None
+        self.trajectory: list[int] = []
+
+    # --- what a world provides -------------------------------------------------------------
+    def _begin_episode(self, reseeded: bool) -> None:
+        """Make ``graph`` and ``goal_candidates`` describe the world of the episode starting now.
+
+        :param reseeded: ``reset`` was given a seed, so the episode RNG starts anew.
+        """
+        raise NotImplementedError
+
+    def _view(self, state: int) -> tuple[np.ndarray, np.ndarray]:
+        """The observation at ``state``: RGB (3, H, W) uint8 and depth (1, H, W) float32 metres."""
+        raise NotImplementedError
+
+    def _goal_view(self, state: int) -> np.ndarray:
+        """The goal image (3, H, W) uint8 shown for the whole episode."""
+        raise NotImplementedError
+
+    def top_down_map(self, trajectory: bool = True) -> np.ndarray:
+        """(h, w, 3) uint8 picture of the world from above, with the agent, goal and path."""
+        raise NotImplementedError
+
+    # --- the episode -----------------------------------------------------------------------
+    def set_complexity(self, complexity: float) -> None:
+        """Bound the next episodes' start-to-goal shortest path to ``complexity`` of its maximum."""
+        self.complexity = check_complexity(complexity)
+
+    def distances_to_goal(self, goal_state: int) -> np.ndarray:
+        """(S,) fewest moves from each state into the success region of ``goal_state`` (-1: unreachable)."""
+        if self._distance_graph is not self.graph:
+            self._distance_cache.clear()
+            self._distance_graph = self.graph
+        dist = self._distance_cache.pop(goal_state, None)
+        if dist is None:
+            dist = self.graph.distances_to(self.graph.success_states(goal_state))
+        if len(self._distance_cache) >= self._DISTANCE_CACHE_SIZE:
+            self._distance_cache.pop(next(iter(self._distance_cache)))
+        self._distance_cache[goal_state] = dist
+        return dist
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._begin_episode(reseeded=seed is not None)
+        rng = self.np_random
+        self.goal_state = int(rng.choice(self.goal_candidates))
+        self._goal_distances = self.distances_to_goal(self.goal_state)
+        farthest = int(self._goal_distances.max())
+        bound = max(1, int(round(self.complexity * farthest)))
+        starts = np.flatnonzero((self._goal_distances >= 1) & (self._goal_distances <= bound))
+        if starts.size == 0:
+            raise RuntimeError("This world has no start state outside the goal's success region.")
+        self.state = int(rng.choice(starts))
+        self._goal_image = self._goal_view(self.goal_state)
+        self.traveled_distance = 0.0
+        self.trajectory = [self.state]
+        return self._observation(_NO_ACTION, 0.0), self._info(collided=False, success=False)
+
+    def step(self, action):
+        action = int(action)
+        if not 0 <= action < N_ACTIONS:
+            raise ValueError(f"action must be an integer in [0, {N_ACTIONS - 1}], got {action}.")
+        collided = success = terminated = False
+        reward = 0.0
+        if action == TERMINATE:
+            terminated = True
+            success = bool(self._goal_distances[self.state] == 0)
+            reward = SUCCESS_REWARD if success else WRONG_TERMINATE_REWARD
+        else:
+            next_state = int(self.graph.transitions[self.state, action])
+            if action in (FORWARD, BACKWARD):
+                collided = next_state == self.state
+                self.traveled_distance += 0.0 if collided else self.graph.cell_size
+            self.state = next_state
+            self.trajectory.append(next_state)
+        observation = self._observation(_ONE_HOT_ACTIONS[action], reward)
+        return observation, reward, terminated, False, self._info(collided=collided, success=success)
+
+    def _observation(self, last_action: np.ndarray, last_reward: float) -> dict[str, np.ndarray]:
+        image, depth = self._view(self.state)
+        self._current_image = image
+        # Fresh arrays every call: users (and gymnasium's checker) may keep or modify them.
+        return {
+            "image": image,
+            "goal": self._goal_image.copy(),
+            "depth": depth,
+            "last_action": last_action.copy(),
+            "last_reward": np.array([last_reward], dtype=np.float32),
+        }
+
+    def _info(self, collided: bool, success: bool) -> dict[str, Any]:
+        position = self.graph.pose(self.state)
+        goal = self.graph.pose(self.goal_state)
+        return {
+            "position": position,
+            "goal_position": goal,
+            "distance_to_goal": float(np.hypot(position.x - goal.x, position.y - goal.y)),
+            "shortest_path_length": int(self._goal_distances[self.state]) + 1,
+            "traveled_distance": self.traveled_distance,
+            "collided": collided,
+            "success": success,
+            # The key SB3's Monitor-based logging and evaluate_policy read for success rates.
+            "is_success": success,
+        }
+
+    def shortest_path_action(self) -> int:
+        """An action on a shortest path to the goal from the current state (terminate there)."""
+        here = self._goal_distances[self.state]
+        if here == 0:
+            return TERMINATE
+        following = self._goal_distances[self.graph.transitions[self.state]]
+        return int(np.flatnonzero(following == here - 1)[0])
+
+    def render(self) -> np.ndarray | None:
+        """Observation | goal | top-down map side by side, (256, w, 3) uint8."""
+        if self.render_mode != "rgb_array":
+            return None
+        panels = [self._current_image.transpose(1, 2, 0), self._goal_image.transpose(1, 2, 0)]
+        panels = [cv2.resize(p, (RENDER_PANEL, RENDER_PANEL), interpolation=cv2.INTER_NEAREST) for p in panels]
+        world = self.top_down_map()
+        width = max(1, round(world.shape[1] * RENDER_PANEL / world.shape[0]))
+        panels.append(cv2.resize(world, (width, RENDER_PANEL), interpolation=cv2.INTER_AREA))
+        return np.concatenate(panels, axis=1)

@@ -1,0 +1,368 @@
+"""AuxA2C: synchronous A2C (PAAC) with a recurrent NavPolicy, sequence replay and auxiliary tasks."""
+
+from __future__ import annotations
+
+import io
+import pathlib
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from sb3_contrib import RecurrentPPO
+from sb3_contrib.common.recurrent.buffers import RecurrentDictRolloutBuffer
+from sb3_contrib.common.recurrent.type_aliases import RNNStates
+from stable_baselines3 import A2C
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import explained_variance, update_learning_rate
+from stable_baselines3.common.vec_env import VecEnv
+
+from sb3_aux.aux_a2c.policies import NavPolicy
+from sb3_aux.aux_tasks.base import (
+    AuxBatch,
+    AuxTaskContext,
+    DataSource,
+    build_aux_tasks,
+    resolve_aux_tasks,
+)
+from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
+from sb3_aux.common.torch_layers import masked_mean
+
+SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
+
+PAPER_TRAINING_FRAMES: dict[str, int] = {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000}
+"""The paper's training budget per environment id (``learn()`` without an argument)."""
+
+
+def paper_training_frames(env: VecEnv) -> int:
+    """The paper's budget for ``env``, looked up by its gymnasium id.
+
+    :raises ValueError: when the environment has no id with a known budget
+    """
+    spec = env.get_attr("spec", indices=[0])[0]
+    env_id = None if spec is None else spec.id
+    if env_id not in PAPER_TRAINING_FRAMES:
+        raise ValueError(
+            f"no paper training budget for environment id {env_id!r} (known: {', '.join(PAPER_TRAINING_FRAMES)}); "
+            "pass total_timesteps to learn()"
+        )
+    return PAPER_TRAINING_FRAMES[env_id]
+
+
+class AuxA2C(A2C):
+    """A2C on sequences with one shared LSTM, trained jointly with auxiliary tasks.
+
+    Every update is one gradient step on ``policy loss + vf_coef * value loss + ent_coef *
+    entropy loss + sum_i weight_i * aux_loss_i`` over the whole ``n_envs x n_steps`` rollout
+    (as sb3-contrib's padded sequences) plus, for replay tasks, one shared batch of replay
+    sequences (one trunk pass) and any batch a task samples itself. Defaults are the paper's
+    ("ours", Table 1).
+
+    :param policy: ``"NavPolicy"`` or a NavPolicy subclass
+    :param env: an environment, or a registered id: then ``n_envs`` copies are built with
+        SB3's ``make_vec_env`` (``env_kwargs``, ``vec_env_cls``, ``seed`` passed on)
+    :param learning_rate: initial learning rate, or an SB3 schedule of the progress remaining
+    :param learning_rate_decay_frames: the learning rate is further multiplied by
+        ``1 - frames / learning_rate_decay_frames`` (Table 1: toward 0 over 4e7 frames, whatever
+        the length of the run); None disables it
+    :param n_steps: rollout length per environment
+    :param gamma: discount
+    :param ent_coef: entropy weight
+    :param vf_coef: value-loss weight
+    :param max_grad_norm: gradient-norm clip (over the policy and every aux head together)
+    :param rms_prop_eps: RMSprop epsilon (alpha is 0.99)
+    :param aux_tasks: a preset name (``paac``, ``unreal``, ``a2c_vn``, ``ours``, ``ours_no_att``,
+        ``ours_no_att_dyn``) or ``{task_name: {"weight": w, **options}}``
+    :param replay_buffer_size: replay rows kept per environment
+    :param replay_batch_size: replay sequences per update (shared batch, and own-sampled batches)
+    :param replay_sequence_length: steps L of a shared replay sequence (it holds L + 1 rows)
+    :param replay_depth_pooling: average-pooling factor of the depth kept in the replay
+    :param n_envs: environments built for a string ``env``
+    :param env_kwargs: keyword arguments of the environment, for a string ``env``
+    :param vec_env_cls: VecEnv class for a string ``env`` (DummyVecEnv when None)
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"NavPolicy": NavPolicy}
+    policy: NavPolicy
+    rollout_buffer: RecurrentDictRolloutBuffer
+
+    def __init__(
+        self,
+        policy: str | type[NavPolicy],
+        env: GymEnv | str | None,
+        learning_rate: float | Schedule = 7e-4,
+        learning_rate_decay_frames: float | None = 4e7,
+        n_steps: int = 20,
+        gamma: float = 0.99,
+        ent_coef: float = 0.001,
+        vf_coef: float = 0.5,
+        max_grad_norm: float = 0.5,
+        rms_prop_eps: float = 1e-5,
+        aux_tasks: str | dict[str, dict[str, Any]] | None = "ours",
+        replay_buffer_size: int = 2000,
+        replay_batch_size: int = 16,
+        replay_sequence_length: int = 20,
+        replay_depth_pooling: int = 4,
+        n_envs: int = 16,
+        env_kwargs: dict[str, Any] | None = None,
+        vec_env_cls: type[VecEnv] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        if isinstance(env, str):
+            env = make_vec_env(env, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_env_cls)
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            n_steps=n_steps,
+            gamma=gamma,
+            gae_lambda=1.0,
+            ent_coef=ent_coef,
+            vf_coef=vf_coef,
+            max_grad_norm=max_grad_norm,
+            rms_prop_eps=rms_prop_eps,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            policy_kwargs=policy_kwargs,
+            verbose=verbose,
+            seed=seed,
+            device=device,
+            _init_setup_model=False,
+        )
+        self.learning_rate_decay_frames = learning_rate_decay_frames
+        self.aux_task_config = resolve_aux_tasks(aux_tasks)
+        self.replay_buffer_size = replay_buffer_size
+        self.replay_batch_size = replay_batch_size
+        self.replay_sequence_length = replay_sequence_length
+        self.replay_depth_pooling = replay_depth_pooling
+        self._last_lstm_states: RNNStates | None = None
+        self.replay_buffer: SequenceReplayBuffer | None = None
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        """Build the policy, the recurrent rollout buffer, the replay and every aux task from
+        this object's attributes (``load`` calls this after restoring them), then rebuild the
+        optimizer over the policy and the aux heads together."""
+        self._setup_lr_schedule()
+        self.set_random_seed(self.seed)
+        self.policy = self.policy_class(  # type: ignore[assignment]
+            self.observation_space, self.action_space, self.lr_schedule, use_sde=self.use_sde, **self.policy_kwargs
+        ).to(self.device)
+        if not isinstance(self.policy, NavPolicy):
+            raise TypeError(f"AuxA2C needs a NavPolicy, got {type(self.policy).__name__}")
+        self._last_lstm_states = RNNStates(self.policy.zero_lstm_states(self.n_envs), self.policy.zero_lstm_states(self.n_envs))
+        lstm = self.policy.lstm_actor
+        self.rollout_buffer = RecurrentDictRolloutBuffer(
+            self.n_steps,
+            self.observation_space,
+            self.action_space,
+            (self.n_steps, lstm.num_layers, self.n_envs, lstm.hidden_size),
+            self.device,
+            gae_lambda=self.gae_lambda,
+            gamma=self.gamma,
+            n_envs=self.n_envs,
+        )
+
+        rollout_shapes = {key: space.shape for key, space in self.observation_space.spaces.items()}
+        replay = SequenceReplayBuffer(
+            self.replay_buffer_size,
+            self.n_envs,
+            self.observation_space,
+            pooled_keys={"depth": self.replay_depth_pooling},
+            seed=int(np.random.randint(2**31)),
+        )
+        replay_shapes = {key: stored.shape[2:] for key, stored in replay.observations.items()}
+        context = AuxTaskContext(self.policy.feature_shapes, int(self.action_space.n), self.gamma, rollout_shapes, replay_shapes)
+        self.aux_tasks = build_aux_tasks(self.aux_task_config, context).to(self.device)
+        uses_replay = any(task.data_source is DataSource.REPLAY for task in self.aux_tasks.values())
+        self.replay_buffer = replay if uses_replay else None
+
+        # ActorCriticPolicy made its optimizer before the aux heads existed.
+        self.policy.optimizer = self.policy.optimizer_class(
+            self._trained_parameters(), lr=self.lr_schedule(1), **self.policy.optimizer_kwargs
+        )
+
+    def _trained_parameters(self) -> list[th.nn.Parameter]:
+        return [*self.policy.parameters(), *self.aux_tasks.parameters()]
+
+    def collect_rollouts(
+        self,
+        env: VecEnv,
+        callback: BaseCallback,
+        rollout_buffer: RecurrentDictRolloutBuffer,
+        n_rollout_steps: int,
+    ) -> bool:
+        """sb3-contrib's recurrent collection (per-step LSTM states, timeout bootstrap), then a
+        copy of the rollout into the replay, before ``train`` flattens the buffer in place.
+
+        Rewards of time-limit steps carry sb3-contrib's bootstrap ``gamma * V(terminal obs)``,
+        in the replay too; value replay wants exactly that, reward prediction sees the odd
+        non-zero reward at a timeout.
+        """
+        if not RecurrentPPO.collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps):  # type: ignore[arg-type]
+            return False
+        if self.replay_buffer is not None:
+            self.replay_buffer.add_rollout(
+                rollout_buffer.observations, rollout_buffer.actions, rollout_buffer.rewards, rollout_buffer.episode_starts
+            )
+        return True
+
+    def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
+        """SB3's schedule, times the linear decay over ``learning_rate_decay_frames`` frames."""
+        learning_rate = self.lr_schedule(self._current_progress_remaining)
+        if self.learning_rate_decay_frames:
+            learning_rate *= max(0.0, 1.0 - self.num_timesteps / self.learning_rate_decay_frames)
+        self.logger.record("train/learning_rate", learning_rate)
+        for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
+            update_learning_rate(optimizer, learning_rate)
+
+    def _replay_batch(self, sequences: ReplaySequences) -> AuxBatch:
+        """Replay sequences -> tensors and one trunk pass from a zero LSTM state."""
+        n_seq, seq_len = sequences.rewards.shape
+        observations = {key: th.as_tensor(value, device=self.device).flatten(0, 1) for key, value in sequences.observations.items()}
+        episode_starts = th.as_tensor(sequences.episode_starts, device=self.device)
+        # The state is already zero at row 0; resetting it there again would only push
+        # _process_sequence onto its slow per-step path.
+        trunk_starts = episode_starts.clone()
+        trunk_starts[:, 0] = 0.0
+        features = self.policy.extract_nav_features(observations, self.policy.zero_lstm_states(n_seq), trunk_starts.flatten())
+        return AuxBatch(
+            observations=observations,
+            features=features,
+            actions=th.as_tensor(sequences.actions, device=self.device).flatten(),
+            rewards=th.as_tensor(sequences.rewards, device=self.device).flatten(),
+            episode_starts=episode_starts.flatten(),
+            mask=th.ones(n_seq * seq_len, dtype=th.bool, device=self.device),
+            n_seq=n_seq,
+            seq_len=seq_len,
+        )
+
+    def _aux_loss(self, rollout_batch: AuxBatch) -> th.Tensor:
+        """Weighted sum of every task's loss on its batch; logs ``aux/<name>`` and ``aux/total``.
+
+        Replay tasks are skipped while the replay holds too few sequences for them.
+        """
+        total = th.zeros((), device=self.device)
+        shared_replay: AuxBatch | None = None
+        for name, task in self.aux_tasks.items():
+            if task.data_source is DataSource.ROLLOUT:
+                batch = rollout_batch
+            elif task.own_sampling:
+                sequences = task.sample(self.replay_buffer, self.replay_batch_size)
+                batch = None if sequences is None else self._replay_batch(sequences)
+            else:
+                if shared_replay is None:
+                    length = self.replay_sequence_length
+                    sequences = self.replay_buffer.sample(self.replay_batch_size, length + 1, length)
+                    shared_replay = None if sequences is None else self._replay_batch(sequences)
+                batch = shared_replay
+            if batch is None:
+                continue
+            result = task.loss(batch, self.policy)
+            self.logger.record(f"aux/{name}", result.loss.item())
+            for key, value in result.logs.items():
+                self.logger.record(f"aux/{key}", value)
+            total = total + self.aux_task_config[name]["weight"] * result.loss
+        self.logger.record("aux/total", total.item())
+        return total
+
+    def train(self) -> None:
+        """One gradient step over the rollout (as sequences) and the aux tasks' batches."""
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        rollout = next(self.rollout_buffer.get(batch_size=None))
+        mask = rollout.mask > 1e-8
+        actions = rollout.actions.long().flatten()
+        features = self.policy.extract_nav_features(rollout.observations, rollout.lstm_states.pi, rollout.episode_starts)
+        distribution, values = self.policy.action_dist_and_values(features.lstm)
+
+        policy_loss = -masked_mean(rollout.advantages * distribution.log_prob(actions), mask)
+        value_loss = masked_mean((rollout.returns - values.flatten()) ** 2, mask)
+        entropy_loss = -masked_mean(distribution.entropy(), mask)
+        n_seq = len(self.rollout_buffer.seq_start_indices)
+        rollout_batch = AuxBatch(
+            observations=rollout.observations,
+            features=features,
+            actions=actions,
+            rewards=None,
+            episode_starts=rollout.episode_starts,
+            mask=mask,
+            n_seq=n_seq,
+            seq_len=len(mask) // n_seq,
+        )
+        aux_loss = self._aux_loss(rollout_batch)
+        loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss + aux_loss
+
+        self.policy.optimizer.zero_grad()
+        loss.backward()
+        th.nn.utils.clip_grad_norm_(self._trained_parameters(), self.max_grad_norm)
+        self.policy.optimizer.step()
+
+        self._n_updates += 1
+        explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/explained_variance", explained_var)
+        self.logger.record("train/entropy_loss", entropy_loss.item())
+        self.logger.record("train/policy_loss", policy_loss.item())
+        self.logger.record("train/value_loss", value_loss.item())
+        self.logger.record("train/loss", loss.item())
+
+    def learn(
+        self: SelfAuxA2C,
+        total_timesteps: int | None = None,
+        callback: MaybeCallback = None,
+        log_interval: int = 100,
+        tb_log_name: str = "AuxA2C",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfAuxA2C:
+        """Train ``total_timesteps`` frames (summed over environments); without it, the paper's
+        budget for the environment (:data:`PAPER_TRAINING_FRAMES`)."""
+        if total_timesteps is None:
+            assert self.env is not None, "learn() needs an environment"
+            total_timesteps = paper_training_frames(self.env)
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+    def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
+        """Pickle the replay (rl-zoo3 calls this when asked to save it)."""
+        if self.replay_buffer is None:
+            raise ValueError("this configuration has no replay tasks, hence no replay buffer to save")
+        save_to_pkl(path, self.replay_buffer, self.verbose)
+
+    def load_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase, truncate_last_traj: bool = True) -> None:
+        """Load a pickled replay.
+
+        :param truncate_last_traj: True: the stored episodes are over, so the next rows start
+            new episodes (a fresh or reset environment); False: the environments continue the
+            stored episodes (same running environments)
+        """
+        replay = load_from_pkl(path, self.verbose)
+        if not isinstance(replay, SequenceReplayBuffer):
+            raise TypeError(f"{path} holds a {type(replay).__name__}, not a SequenceReplayBuffer")
+        if truncate_last_traj:
+            replay.truncate_last_trajectories()
+        self.replay_buffer = replay
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_last_lstm_states"]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        return ["policy", "policy.optimizer", "aux_tasks"], []

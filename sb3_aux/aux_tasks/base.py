@@ -1,0 +1,217 @@
+"""The auxiliary-task interface, its registry and the paper's presets.
+
+The learner knows no task by name. A task class declares where its data comes from
+(:class:`DataSource`), builds its heads in ``__init__`` from :class:`AuxTaskContext` (the
+policy's feature shapes) plus its own keyword options, and turns an :class:`AuxBatch` (data
+plus the policy's features for it) into an :class:`AuxLoss`. Registering it with
+:func:`register_aux_task` makes it usable by name in ``AuxA2C(aux_tasks={...})``, from
+package or user code alike; a saved model stores only names and options, so a user task
+must be registered (its module imported) before ``AuxA2C.load``.
+"""
+
+from __future__ import annotations
+
+import copy
+import inspect
+from collections.abc import Callable, Mapping
+from enum import Enum
+from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, TypeVar
+
+import torch as th
+from torch import nn
+
+if TYPE_CHECKING:
+    from sb3_aux.aux_a2c.policies import NavFeatures, NavFeatureShapes, NavPolicy
+    from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
+
+
+class DataSource(str, Enum):
+    """Where a task's batch comes from."""
+
+    ROLLOUT = "rollout"
+    """The current on-policy rollout, through the same trunk pass as the actor-critic loss."""
+    REPLAY = "replay"
+    """Replay sequences: the learner's shared batch, or the task's own :meth:`AuxTask.sample`."""
+
+
+class AuxTaskContext(NamedTuple):
+    """What a task may size its heads from."""
+
+    feature_shapes: NavFeatureShapes
+    n_actions: int
+    gamma: float
+    """The learner's discount (value replay uses it)."""
+    rollout_observation_shapes: dict[str, tuple[int, ...]]
+    """Per-sample observation shapes in rollout batches (the environment's)."""
+    replay_observation_shapes: dict[str, tuple[int, ...]]
+    """Per-sample observation shapes in replay batches (depth is stored pooled)."""
+
+    def observation_shapes(self, source: DataSource) -> dict[str, tuple[int, ...]]:
+        """The observation shapes of batches from ``source``."""
+        return self.rollout_observation_shapes if source is DataSource.ROLLOUT else self.replay_observation_shapes
+
+
+class AuxBatch(NamedTuple):
+    """n_seq sequences of seq_len rows, flattened batch-first (row index = seq * seq_len + t).
+
+    Rollout batches are sb3-contrib's padded sequences (``mask`` marks real rows); replay
+    sequences are full (``mask`` all ones), run from a zero LSTM state.
+    """
+
+    observations: dict[str, th.Tensor]
+    """raw observations, each (n_seq * seq_len, ...); images in 0..255."""
+    features: NavFeatures
+    actions: th.Tensor
+    """(n_seq * seq_len,) int64."""
+    rewards: th.Tensor | None
+    """(n_seq * seq_len,) reward of each row's action; None for rollout batches."""
+    episode_starts: th.Tensor
+    """(n_seq * seq_len,) float."""
+    mask: th.Tensor
+    """(n_seq * seq_len,) bool, False on padding."""
+    n_seq: int
+    seq_len: int
+
+    def sequences(self, rows: th.Tensor) -> th.Tensor:
+        """(n_seq * seq_len, *rest) -> (n_seq, seq_len, *rest)."""
+        return rows.reshape(self.n_seq, self.seq_len, *rows.shape[1:])
+
+
+class AuxLoss(NamedTuple):
+    """A task's unweighted loss and any extra scalars to log (under ``aux/<key>``)."""
+
+    loss: th.Tensor
+    logs: dict[str, float] = {}
+
+
+class AuxTask(nn.Module):
+    """Base class of auxiliary tasks; subclasses set ``data_source`` and implement :meth:`loss`.
+
+    Constructor contract: ``__init__(self, context: AuxTaskContext, *, <options>)``; the
+    options are what a config may pass besides ``weight`` (checked before construction).
+
+    Replay tasks normally share the learner's batch of ``replay_sequence_length + 1`` rows
+    (rows 0..L-1 lie in one episode; row L is a bootstrap row that may start the next
+    episode, then row L-1 is that episode's last step). A task that needs its own sampling
+    overrides :meth:`sample`.
+    """
+
+    name: ClassVar[str] = ""
+    data_source: ClassVar[DataSource]
+    own_sampling: ClassVar[bool] = False
+    """True for a replay task that draws its own batch with :meth:`sample`."""
+
+    def __init__(self, context: AuxTaskContext):
+        super().__init__()
+        self.context = context
+
+    def sample(self, replay: SequenceReplayBuffer, n_seq: int) -> ReplaySequences | None:
+        """Own replay batch of ``n_seq`` sequences (``own_sampling`` tasks), or None while the
+        replay holds too few."""
+        raise NotImplementedError
+
+    def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:
+        """Unweighted loss on ``batch``; ``policy`` gives access to shared heads (the critic)."""
+        raise NotImplementedError
+
+
+AUX_TASK_REGISTRY: dict[str, type[AuxTask]] = {}
+"""Registered task classes by name."""
+
+TaskT = TypeVar("TaskT", bound=type[AuxTask])
+
+
+def register_aux_task(name: str) -> Callable[[TaskT], TaskT]:
+    """Class decorator: make an :class:`AuxTask` subclass available as ``name``."""
+
+    def register(task_class: TaskT) -> TaskT:
+        if not (isinstance(task_class, type) and issubclass(task_class, AuxTask)):
+            raise TypeError(f"register_aux_task({name!r}) decorates AuxTask subclasses, got {task_class!r}")
+        registered = AUX_TASK_REGISTRY.get(name)
+        if registered is not None and registered.__qualname__ != task_class.__qualname__:
+            raise ValueError(f"aux task name {name!r} is already registered to {registered.__qualname__}")
+        task_class.name = name
+        AUX_TASK_REGISTRY[name] = task_class
+        return task_class
+
+    return register
+
+
+AuxTaskConfig = dict[str, dict[str, Any]]
+"""``{task_name: {"weight": w, **options}}``, plain data (YAML-expressible)."""
+
+_UNREAL: AuxTaskConfig = {
+    "pixel_control": {"weight": 0.8},
+    "reward_prediction": {"weight": 1.0},
+    "value_replay": {"weight": 1.0},
+}
+_TABLE1_A2C_VN_TASKS: AuxTaskConfig = {
+    **_UNREAL,
+    "depth_prediction": {"weight": 0.02},
+    "reconstruction": {"weight": 0.01},
+}
+_OURS_NO_ATT: AuxTaskConfig = {**_TABLE1_A2C_VN_TASKS, "dynamics": {"weight": 1.0}}
+
+AUX_TASK_PRESETS: dict[str, AuxTaskConfig] = {
+    "paac": {},
+    "unreal": _UNREAL,
+    # A2C-VN's own weight for its deconv reconstruction is 0.1 (ANCHORS.md); the rest is Table 1.
+    "a2c_vn": {**_TABLE1_A2C_VN_TASKS, "reconstruction": {"weight": 0.1}},
+    "ours": {**_OURS_NO_ATT, "attention_reconstruction": {"weight": 0.01}},
+    "ours_no_att": _OURS_NO_ATT,
+    # Same tasks as a2c_vn, with Table 1's reconstruction weight.
+    "ours_no_att_dyn": _TABLE1_A2C_VN_TASKS,
+}
+"""The paper's configurations (PAPER.md, "Baselines and ablations"; weights from Table 1)."""
+
+
+def _registered_names() -> str:
+    return ", ".join(sorted(AUX_TASK_REGISTRY)) or "(none)"
+
+
+def _option_names(task_class: type[AuxTask]) -> set[str]:
+    parameters = list(inspect.signature(task_class.__init__).parameters.values())[2:]  # skip self, context
+    return {p.name for p in parameters if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
+
+
+def resolve_aux_tasks(aux_tasks: str | Mapping[str, Mapping[str, Any]] | None) -> AuxTaskConfig:
+    """A preset name or a ``{name: {"weight": w, **options}}`` mapping -> a checked config.
+
+    :raises ValueError: for an unknown preset, task name or option, or a bad weight; the
+        message lists what is registered.
+    """
+    if aux_tasks is None:
+        return {}
+    if isinstance(aux_tasks, str):
+        if aux_tasks not in AUX_TASK_PRESETS:
+            raise ValueError(
+                f"unknown aux_tasks preset {aux_tasks!r}; presets: {', '.join(AUX_TASK_PRESETS)}; "
+                f"or pass a dict of registered tasks: {_registered_names()}"
+            )
+        aux_tasks = AUX_TASK_PRESETS[aux_tasks]
+    config: AuxTaskConfig = {}
+    for name, options in aux_tasks.items():
+        if name not in AUX_TASK_REGISTRY:
+            raise ValueError(f"unknown aux task {name!r}; registered aux tasks: {_registered_names()}")
+        options = dict(options or {})
+        weight = options.get("weight", 1.0)
+        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or weight < 0:
+            raise ValueError(f"aux task {name!r}: weight must be a number >= 0, got {weight!r}")
+        accepted = _option_names(AUX_TASK_REGISTRY[name])
+        unknown = set(options) - accepted - {"weight"}
+        if unknown:
+            raise ValueError(
+                f"aux task {name!r} got unknown option(s) {sorted(unknown)}; it accepts: weight, {', '.join(sorted(accepted))}"
+            )
+        config[name] = {**copy.deepcopy(options), "weight": float(weight)}
+    return config
+
+
+def build_aux_tasks(config: AuxTaskConfig, context: AuxTaskContext) -> nn.ModuleDict:
+    """Instantiate every task of a resolved config (weights stay in the config)."""
+    return nn.ModuleDict(
+        {
+            name: AUX_TASK_REGISTRY[name](context, **{key: value for key, value in options.items() if key != "weight"})
+            for name, options in config.items()
+        }
+    )

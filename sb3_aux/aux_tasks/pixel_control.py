@@ -1,0 +1,91 @@
+"""Pixel control (UNREAL): learn to change the pixels, with a correct dueling deconv Q head."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch as th
+from torch import nn
+from torch.nn import functional as F
+
+from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
+from sb3_aux.common.torch_layers import ConvDecoder, n_step_returns
+
+if TYPE_CHECKING:
+    from sb3_aux.aux_a2c.policies import NavPolicy
+
+
+def pixel_change_rewards(frames: th.Tensor, cell_size: int, crop: int) -> th.Tensor:
+    """Pseudo-rewards: mean absolute change of consecutive frames per cell.
+
+    :param frames: (B, T, C, H, W) images in 0..255
+    :param cell_size: side of a cell, in pixels
+    :param crop: pixels removed on every border before pooling (UNREAL: 84 -> 80)
+    :return: (B, T-1, (H - 2 crop) / cell_size, (W - 2 crop) / cell_size) in [0, 1]
+    """
+    cropped = frames[..., crop : frames.shape[-2] - crop, crop : frames.shape[-1] - crop].float() / 255.0
+    change = (cropped[:, 1:] - cropped[:, :-1]).abs().mean(dim=2)  # mean over channels
+    batch, steps, height, width = change.shape
+    pooled = F.avg_pool2d(change.reshape(batch * steps, 1, height, width), cell_size)
+    return pooled.reshape(batch, steps, *pooled.shape[-2:])
+
+
+class DuelingDeconvHead(nn.Module):
+    """LSTM output -> per-cell, per-action Q values, ``Q = V + A - mean_a A``.
+
+    Value and advantage are separate deconv streams (A2C-VN averaged its single value
+    channel, which made its "dueling" form an identity).
+
+    :param in_features: LSTM output size
+    :param n_actions: number of actions
+    :param out_size: side of the cell grid
+    :param hidden_channels: channels of the map the FC layer is reshaped into
+    :param hidden_size: side of that map (A2C-VN: 32 x 9 x 9)
+    """
+
+    def __init__(self, in_features: int, n_actions: int, out_size: int, hidden_channels: int = 32, hidden_size: int = 9):
+        super().__init__()
+        self.hidden_shape = (hidden_channels, hidden_size, hidden_size)
+        self.fc = nn.Sequential(nn.Linear(in_features, hidden_channels * hidden_size * hidden_size), nn.ReLU())
+        self.value = ConvDecoder(hidden_channels, hidden_size, 1, out_size)
+        self.advantage = ConvDecoder(hidden_channels, hidden_size, n_actions, out_size)
+
+    def forward(self, features: th.Tensor) -> th.Tensor:
+        """(N, in_features) -> (N, n_actions, out_size, out_size) Q values."""
+        hidden = self.fc(features).reshape(-1, *self.hidden_shape)
+        advantage = self.advantage(hidden)
+        return self.value(hidden) + advantage - advantage.mean(dim=1, keepdim=True)
+
+
+@register_aux_task("pixel_control")
+class PixelControl(AuxTask):
+    """On rows 0..L-1 of a replay sequence (one episode): Q(s_t, a_t) per cell regressed (MSE)
+    on n-step targets of the pixel-change pseudo-rewards, bootstrapped by ``max_a Q`` at row L-1.
+
+    :param gamma: pseudo-reward discount (UNREAL and A2C-VN: 0.9; Table 1's "4" is garbled)
+    :param cell_size: downsize factor of the cells (Table 1: 4)
+    :param crop: border pixels dropped before pooling
+    """
+
+    data_source = DataSource.REPLAY
+
+    def __init__(self, context: AuxTaskContext, gamma: float = 0.9, cell_size: int = 4, crop: int = 2):
+        super().__init__(context)
+        self.gamma = gamma
+        self.cell_size = cell_size
+        self.crop = crop
+        height = context.observation_shapes(self.data_source)["image"][1]
+        self.head = DuelingDeconvHead(context.feature_shapes.lstm, context.n_actions, (height - 2 * crop) // cell_size)
+
+    def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:
+        episode_rows = batch.seq_len - 1
+        frames = batch.sequences(batch.observations["image"])[:, :episode_rows]
+        pseudo_rewards = pixel_change_rewards(frames, self.cell_size, self.crop)  # (n_seq, L-1, h, w)
+        q_values = batch.sequences(self.head(batch.features.lstm))[:, :episode_rows]  # (n_seq, L, A, h, w)
+        bootstrap = q_values[:, -1].detach().max(dim=1).values
+        no_dones = th.zeros(pseudo_rewards.shape[:2], device=pseudo_rewards.device)
+        targets = n_step_returns(pseudo_rewards, no_dones, bootstrap, self.gamma)
+        actions = batch.sequences(batch.actions)[:, : episode_rows - 1]
+        index = actions[:, :, None, None, None].expand(-1, -1, 1, *q_values.shape[-2:])
+        taken = q_values[:, :-1].gather(2, index).squeeze(2)
+        return AuxLoss(F.mse_loss(taken, targets))
