@@ -104,8 +104,8 @@ class Augmenter:
             colour[channel, 3] = 128.0 * factor * (1.0 - contrast)
         image = cv2.transform(image, colour)
 
-        margin = _NOISE_MARGIN + 1
-        window = (int(level * _NOISE_LEVELS), slice(int(dy * margin), int(dy * margin) + h), slice(int(dx * margin), int(dx * margin) + w))
+        row, column = int(dy * (_NOISE_MARGIN + 1)), int(dx * (_NOISE_MARGIN + 1))
+        window = (int(level * _NOISE_LEVELS), slice(row, row + h), slice(column, column + w))
         image = cv2.subtract(cv2.add(image, self._noise_plus[window]), self._noise_minus[window])
 
         low, high = c.depth_multiply

@@ -27,11 +27,12 @@ import numpy as np
 
 from sb3_aux.envs.augmentation import Augmenter
 from sb3_aux.envs.dataset_format import NavDataset, load_dataset, open_dataset_file, resolution_groups
-from sb3_aux.envs.lattice import FORWARD, HEADING_STEPS, N_HEADINGS, LatticeGraph
+from sb3_aux.envs.house_map import MapFrame, draw_episode
+from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, LatticeGraph
 from sb3_aux.envs.nav_env import MAX_DEPTH, LatticeNavEnv
 
-MAP_CELL_PIXELS = 16
-"""Side of one grid cell in :func:`lattice_map_image` pictures."""
+MAP_PIXELS_PER_METRE = 80
+"""Scale of :func:`coverage_map` pictures (16 pixels per 0.2 m cell)."""
 
 
 @dataclass(frozen=True)
@@ -156,6 +157,7 @@ class DatasetNavEnv(LatticeNavEnv):
         if self.goal_candidates.size == 0:
             raise ValueError(f"Dataset {os.fspath(path)!r} has no state facing a wall or edge to use as a goal.")
         self._file = self._stored_augmentations = None
+        self._map: tuple[np.ndarray, MapFrame] | None = None
         if self.augment:
             self._open_stored_augmentations()
             self._augmenter = Augmenter(self.resolution, self.resolution)
@@ -190,7 +192,7 @@ class DatasetNavEnv(LatticeNavEnv):
         """(3, R, R) uint8 and (1, R, R) float32 metres of stored image ``index``, augmented if asked."""
         data = self._data
         if not self.augment:
-            return data.images[index].copy(), data.depths[index].copy()
+            return data.images[index], data.depths[index]
         if self._stored_augmentations is not None:
             images, depths = self._stored_augmentations
             copy = int(self.np_random.random() * images.shape[1])
@@ -208,9 +210,11 @@ class DatasetNavEnv(LatticeNavEnv):
         return self._view_of_image(self._draw_image_index(state))[0]
 
     def top_down_map(self, trajectory: bool = True) -> np.ndarray:
-        return lattice_map_image(
-            self.graph, agent_state=self.state, goal_state=self.goal_state, trajectory=self.trajectory if trajectory else ()
-        )
+        if self._map is None:
+            covered = np.where(self.graph.usable, N_HEADINGS, 0)
+            self._map = coverage_map(covered, self.graph.origin, self.graph.cell_size)
+        picture, frame = self._map
+        return draw_episode(picture, frame, self.graph, self.trajectory if trajectory else self.trajectory[-1:], self.goal_state)
 
     def close(self) -> None:
         if self._file is not None:
@@ -219,34 +223,23 @@ class DatasetNavEnv(LatticeNavEnv):
         super().close()
 
 
-def lattice_map_image(
-    graph: LatticeGraph,
-    agent_state: int | None = None,
-    goal_state: int | None = None,
-    trajectory: list[int] | tuple[int, ...] = (),
-    cell_pixels: int = MAP_CELL_PIXELS,
-) -> np.ndarray:
-    """(Y*p, X*p, 3) uint8 picture of a lattice from above, x to the right and y up.
+def coverage_map(headings_covered: np.ndarray, origin: tuple[float, float], cell_size: float) -> tuple[np.ndarray, MapFrame]:
+    """Top-down picture of a dataset's grid, x to the right and y up, and its pixel frame.
 
-    Usable cells light grey, others dark; the path in blue, the goal as a green arrow and the
-    agent as a red one (arrows point along the heading).
+    :param headings_covered: (X, Y) int, how many of the 4 headings of each cell have images.
+    :returns: (h, w, 3) uint8 RGB (usable cells light, partly covered grey, empty dark) and the
+        :class:`MapFrame` that :func:`draw_episode` needs to draw on it.
     """
-    p = cell_pixels
-    x_cells, y_cells = graph.usable.shape
-    shade = np.where(graph.usable.T[::-1], 215, 60).astype(np.uint8)  # rows: y from the top down
-    picture = cv2.cvtColor(cv2.resize(shade, (x_cells * p, y_cells * p), interpolation=cv2.INTER_NEAREST), cv2.COLOR_GRAY2RGB)
-
-    def centre(state: int) -> tuple[int, int]:
-        i, j = graph.cells[state // N_HEADINGS]
-        return int(i * p + p // 2), int((y_cells - 1 - j) * p + p // 2)
-
-    if len(trajectory) > 1:
-        points = np.array([centre(s) for s in trajectory], dtype=np.int32)
-        cv2.polylines(picture, [points], isClosed=False, color=(40, 90, 230), thickness=max(1, p // 8))
-    for state, colour in ((goal_state, (30, 170, 60)), (agent_state, (220, 40, 40))):
-        if state is not None:
-            x, y = centre(state)
-            dx, dy = HEADING_STEPS[state % N_HEADINGS] * (p * 0.4)
-            cv2.arrowedLine(picture, (int(x - dx), int(y + dy)), (int(x + dx), int(y - dy)), colour,
-                            thickness=max(1, p // 6), tipLength=0.5)
-    return picture
+    x_cells, y_cells = headings_covered.shape
+    half = 0.5 * cell_size
+    # A cell of margin all round, so arrows of agents and goals at the edge stay in the picture.
+    frame = MapFrame((origin[0] - 3 * half, origin[1] - 3 * half, origin[0] + (x_cells + 0.5) * cell_size,
+                      origin[1] + (y_cells + 0.5) * cell_size), pixels_per_metre=MAP_PIXELS_PER_METRE)
+    picture = np.full((*frame.size, 3), 60, np.uint8)
+    for (i, j), covered in np.ndenumerate(headings_covered):
+        if covered:
+            x, y = origin[0] + i * cell_size, origin[1] + j * cell_size
+            shade = 225 if covered == N_HEADINGS else 140
+            frame.rectangle(picture, (x - half, y - half, x + half, y + half), (shade, shade, shade))
+            frame.rectangle(picture, (x - half, y - half, x + half, y + half), (180, 180, 180), 1)
+    return picture, frame

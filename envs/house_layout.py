@@ -91,6 +91,7 @@ class Item:
     mesh_pose: tuple[float, float, float, float, float] | None = None
 
 
+
 @dataclass
 class HouseLayout:
     seed: int
@@ -108,6 +109,14 @@ class HouseLayout:
     """(X, Y) bool: cells the agent can reach (one connected group)."""
     light_direction: tuple[float, float, float]
 
+    def room_at(self, x: float, y: float) -> int | None:
+        """Index of the room whose floor contains (x, y) metres, or None (walls, doorways, outside)."""
+        for k, room in enumerate(self.rooms):
+            x0, y0, x1, y1 = room.bounds
+            if x0 <= x <= x1 and y0 <= y <= y1:
+                return k
+        return None
+
     def obstacles(self, kinds: str = "blocking") -> np.ndarray:
         """(M, 4) footprints: walls plus blocking items ("blocking"), or decorations ("decor")."""
         if kinds == "decor":
@@ -115,6 +124,12 @@ class HouseLayout:
         else:
             boxes = self.walls + [item.footprint for item in self.items if item.blocks]
         return np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+
+
+def inside_boxes(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """(N, M) whether each (N, 2) point lies inside each (M, 4) box."""
+    px, py = points[:, :1], points[:, 1:]
+    return (boxes[:, 0] <= px) & (px <= boxes[:, 2]) & (boxes[:, 1] <= py) & (py <= boxes[:, 3])
 
 
 def clearance(points: np.ndarray, boxes: np.ndarray) -> np.ndarray:

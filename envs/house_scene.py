@@ -8,11 +8,11 @@ pybullet_data meshes are separate bodies.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
 import sys
 
 import numpy as np
-import pybullet_data
 
 from sb3_aux.envs import textures
 from sb3_aux.envs.house_layout import DOOR_HEIGHT, WALL_HEIGHT, HouseLayout, Material, Part
@@ -71,27 +71,18 @@ class MeshBuilder:
         centre = np.asarray(part.centre)
         hx, hy, hz = part.half_extents
         if part.shape == "box":
-            self.box(centre - (hx, hy, hz), centre + (hx, hy, hz), part.material, faces="all")
+            self.box(centre - (hx, hy, hz), centre + (hx, hy, hz), part.material)
         elif part.shape == "cylinder":
             self._revolved(centre, hx, hz, part.material, sphere=False)
         else:
             self._revolved(centre, hx, hx, part.material, sphere=True)
 
-    def box(self, low, high, material: Material, faces: str = "all", face_materials=None, tile=None) -> None:
-        """An axis-aligned box; ``faces="sides"`` leaves out top and bottom (walls)."""
-        x0, y0, z0 = low
-        x1, y1, z1 = high
-        sides = [
-            ((x1, y0, z0), (0, y1 - y0, 0), (1, 0, 0)),
-            ((x0, y1, z0), (0, y0 - y1, 0), (-1, 0, 0)),
-            ((x1, y1, z0), (x0 - x1, 0, 0), (0, 1, 0)),
-            ((x0, y0, z0), (x1 - x0, 0, 0), (0, -1, 0)),
-        ]
-        for k, (origin, u_axis, normal) in enumerate(sides):
-            face_material = material if face_materials is None else face_materials[k]
-            self.textured_quad(origin, u_axis, (0, 0, z1 - z0), normal, face_material, tile)
-        if faces == "all":
-            self.textured_quad((x0, y0, z1), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, 1), material, None)
+    def box(self, low, high, material: Material) -> None:
+        """An axis-aligned box without its bottom face."""
+        for origin, u_axis, v_axis, normal in box_sides(low, high):
+            self.textured_quad(origin, u_axis, v_axis, normal, material, None)
+        (x0, y0, _), (x1, y1, z1) = low, high
+        self.textured_quad((x0, y0, z1), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, 1), material, None)
 
     def _revolved(self, centre: np.ndarray, radius: float, half_height: float, material: Material, sphere: bool) -> None:
         """A low-poly cylinder (with top cap) or sphere (stacked bands) around the z axis."""
@@ -141,36 +132,68 @@ def _tile_edges(length: float, tile: float) -> list[float]:
     return edges if edges[-2] < 1.0 - 1e-9 else edges[:-1]
 
 
+def box_sides(low, high) -> list[tuple[tuple, tuple, tuple, tuple]]:
+    """(origin, u axis, v axis, outward normal) of the 4 vertical faces of an axis-aligned box."""
+    (x0, y0, z0), (x1, y1, z1) = low, high
+    up = (0, 0, z1 - z0)
+    return [
+        ((x1, y0, z0), (0, y1 - y0, 0), up, (1, 0, 0)),
+        ((x0, y1, z0), (0, y0 - y1, 0), up, (-1, 0, 0)),
+        ((x1, y1, z0), (x0 - x1, 0, 0), up, (0, 1, 0)),
+        ((x0, y0, z0), (x1 - x0, 0, 0), up, (0, -1, 0)),
+    ]
+
+
+def _wall_face(mesh: MeshBuilder, start, normal, length: float, z0: float, z1: float, material: Material, tile) -> None:
+    """A vertical rectangle from ``start`` (x, y) running ``length`` m with ``normal`` on its left."""
+    along = np.array([-normal[1], normal[0], 0.0])
+    mesh.textured_quad((start[0], start[1], z0), along * length, (0, 0, z1 - z0), (*normal, 0), material, tile)
+
+
+def _room_walls(mesh: MeshBuilder, room, doors: list[tuple[float, float, float, float]]) -> None:
+    """The four inner wall surfaces of a room in its wallpaper, with its doorways left open."""
+    x0, y0, x1, y1 = room.bounds
+    material = Material(slot=room.wall_slot)
+    sides = (((x0, y0), (1, 0), y1 - y0), ((x1, y0), (0, 1), x1 - x0), ((x1, y1), (-1, 0), y1 - y0), ((x0, y1), (0, -1), x1 - x0))
+    for start, normal, length in sides:
+        along = np.array([-normal[1], normal[0]])
+        openings = []
+        for door in doors:
+            corners = np.array([[door[0], door[1]], [door[2], door[3]]])
+            offsets = (corners - start) @ np.asarray(normal, float)
+            spans = np.sort((corners - start) @ along)
+            if np.any(np.abs(offsets) < 1e-6) and spans[1] > 0 and spans[0] < length:
+                openings.append((max(spans[0], 0.0), min(spans[1], length)))
+        edge = 0.0
+        for lo, hi in sorted(openings) + [(length, length)]:
+            if lo > edge:
+                _wall_face(mesh, np.asarray(start) + along * edge, normal, lo - edge, 0.0, WALL_HEIGHT, material, 1.0)
+            if hi > lo:
+                _wall_face(mesh, np.asarray(start) + along * lo, normal, hi - lo, DOOR_HEIGHT, WALL_HEIGHT, material, 1.0)
+            edge = max(edge, hi)
+
+
 def house_mesh(layout: HouseLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Vertices (N, 3), normals (N, 3), uvs (N, 2) and triangle indices (T*3,) of the static house."""
     mesh = MeshBuilder()
-    for room in layout.rooms:
+    ceiling = Material(slot=layout.ceiling_slot)
+    for k, room in enumerate(layout.rooms):
         x0, y0, x1, y1 = room.bounds
         floor = Material(slot=room.floor_slot)
         mesh.textured_quad((x0, y0, 0), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, 1), floor, tile=1.0)
-        ceiling = Material(slot=layout.ceiling_slot)
         mesh.textured_quad((x0, y1, WALL_HEIGHT), (x1 - x0, 0, 0), (0, y0 - y1, 0), (0, 0, -1), ceiling, tile=2.0)
-
-    def room_material(point: np.ndarray) -> Material:
-        for room in layout.rooms:
-            rx0, ry0, rx1, ry1 = room.bounds
-            if rx0 <= point[0] <= rx1 and ry0 <= point[1] <= ry1:
-                return Material(slot=room.wall_slot)
-        return layout.door_frame
-
-    normals = np.array([(1, 0), (-1, 0), (0, 1), (0, -1)], dtype=np.float64)
-    for x0, y0, x1, y1 in layout.walls:
-        centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
-        half = np.array([(x1 - x0) / 2, (y1 - y0) / 2])
-        # Each face takes the wallpaper of the room it faces (door jambs take the frame colour).
-        faces = [room_material(centre + n * (half + 0.01) * np.abs(n)) for n in normals]
-        mesh.box((x0, y0, 0), (x1, y1, WALL_HEIGHT), layout.door_frame, faces="sides", face_materials=faces, tile=1.0)
+    for room in layout.rooms:
+        _room_walls(mesh, room, layout.doors)
     for x0, y0, x1, y1 in layout.doors:
-        centre = np.array([(x0 + x1) / 2, (y0 + y1) / 2])
-        half = np.array([(x1 - x0) / 2, (y1 - y0) / 2])
-        faces = [room_material(centre + n * (half + 0.01) * np.abs(n)) for n in normals]
-        mesh.box((x0, y0, DOOR_HEIGHT), (x1, y1, WALL_HEIGHT), layout.door_frame, faces="sides", face_materials=faces, tile=1.0)
-        mesh.textured_quad((x0, y0, DOOR_HEIGHT), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, -1), layout.door_frame, None)
+        # The jambs: the two faces of the opening that look across the passage.
+        if x1 - x0 < y1 - y0:
+            jambs = (((x1, y0), (0, 1), x1 - x0), ((x0, y1), (0, -1), x1 - x0))
+        else:
+            jambs = (((x0, y0), (1, 0), y1 - y0), ((x1, y1), (-1, 0), y1 - y0))
+        for start, normal, length in jambs:
+            _wall_face(mesh, start, normal, length, 0.0, DOOR_HEIGHT, layout.door_frame, None)
+    for x0, y0, x1, y1 in layout.doors:
+        mesh.textured_quad((x0, y1, DOOR_HEIGHT), (x1 - x0, 0, 0), (0, y0 - y1, 0), (0, 0, -1), layout.door_frame, None)
         mesh.textured_quad((x0, y0, 0.001), (x1 - x0, 0, 0), (0, y1 - y0, 0), (0, 0, 1), layout.door_frame, None)
     for item in layout.items:
         for part in item.parts:
@@ -190,6 +213,7 @@ class HouseScene:
             raise ValueError(f"renderer must be one of {RENDERERS} ('egl' needs a GPU), got {renderer!r}.")
         with _quiet_stdout():
             import pybullet
+            import pybullet_data
             from pybullet_utils import bullet_client
 
             self.client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
@@ -216,7 +240,8 @@ class HouseScene:
         """Replace the scene by ``layout``'s house."""
         client = self.client
         # A reset frees the previous house's meshes; it also drops textures, so reload the atlas.
-        client.resetSimulation()
+        with _quiet_stdout():  # the reset prints PyBullet's banner again
+            client.resetSimulation()
         texture = client.loadTexture(self._atlas_path)
         vertices, normals, uvs, indices = house_mesh(layout)
         shape = client.createVisualShape(
@@ -248,8 +273,11 @@ class HouseScene:
         depth = FAR * NEAR / (FAR - (FAR - NEAR) * z_buffer)
         return rgb, depth
 
+    def __del__(self) -> None:
+        self.close()
+
     def close(self) -> None:
-        with contextlib.suppress(Exception):
+        with contextlib.suppress(Exception), _quiet_stdout():
             self.client.disconnect()
 
 
@@ -267,5 +295,6 @@ def _quiet_stdout():
         try:
             yield
         finally:
+            ctypes.CDLL(None).fflush(None)  # the banner sits in C's stdio buffer until flushed
             os.dup2(stdout, 1)
             os.close(stdout)

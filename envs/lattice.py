@@ -7,6 +7,7 @@ goal are one vectorised breadth-first search per goal.
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import cv2
@@ -93,8 +94,13 @@ class LatticeGraph:
         return np.asarray(self.origin) + cells * self.cell_size
 
     def pose(self, state: int) -> Pose:
-        x, y = self.positions(state)
-        return Pose(float(x), float(y), int(state) % N_HEADINGS)
+        return self._poses[int(state)]
+
+    @functools.cached_property
+    def _poses(self) -> list[Pose]:
+        # Built once: pose() runs twice per environment step, and numpy on scalars is slow.
+        xy = self.positions(np.arange(self.n_states)).tolist()
+        return [Pose(x, y, state % N_HEADINGS) for state, (x, y) in enumerate(xy)]
 
     def success_states(self, goal_state: int) -> np.ndarray:
         """States that succeed when terminating for this goal: same heading, within 0.3 m."""

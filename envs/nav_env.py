@@ -137,18 +137,34 @@ class LatticeNavEnv(gym.Env):
         super().reset(seed=seed)
         self._begin_episode(reseeded=seed is not None)
         rng = self.np_random
-        self.goal_state = int(rng.choice(self.goal_candidates))
+        # options={"goal_state": g, "start_state": s} fixes an episode (tests, fixed evaluation tasks).
+        options = options or {}
+        self.goal_state = self._state_option(options, "goal_state")
+        if self.goal_state is None:
+            self.goal_state = int(rng.choice(self.goal_candidates))
         self._goal_distances = self.distances_to_goal(self.goal_state)
         farthest = int(self._goal_distances.max())
         bound = max(1, int(round(self.complexity * farthest)))
         starts = np.flatnonzero((self._goal_distances >= 1) & (self._goal_distances <= bound))
         if starts.size == 0:
             raise RuntimeError("This world has no start state outside the goal's success region.")
-        self.state = int(rng.choice(starts))
+        self.state = self._state_option(options, "start_state")
+        if self.state is None:
+            self.state = int(rng.choice(starts))
+        elif self._goal_distances[self.state] < 0:
+            raise ValueError(f"start_state {self.state} cannot reach goal_state {self.goal_state}.")
         self._goal_image = self._goal_view(self.goal_state)
         self.traveled_distance = 0.0
         self.trajectory = [self.state]
         return self._observation(_NO_ACTION, 0.0), self._info(collided=False, success=False)
+
+    def _state_option(self, options: dict[str, Any], key: str) -> int | None:
+        if key not in options:
+            return None
+        state = int(options[key])
+        if not 0 <= state < self.graph.n_states:
+            raise ValueError(f"options[{key!r}]={state} is not a state of this world (0..{self.graph.n_states - 1}).")
+        return state
 
     def step(self, action):
         action = int(action)
@@ -175,9 +191,9 @@ class LatticeNavEnv(gym.Env):
         self._current_image = image
         # Fresh arrays every call: users (and gymnasium's checker) may keep or modify them.
         return {
-            "image": image,
+            "image": image.copy(),
             "goal": self._goal_image.copy(),
-            "depth": depth,
+            "depth": depth.copy(),
             "last_action": last_action.copy(),
             "last_reward": np.array([last_reward], dtype=np.float32),
         }

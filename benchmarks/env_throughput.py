@@ -1,0 +1,69 @@
+"""Throughput of VisNav-House-v0 in one process: raw render time, steps/s, cache hit rate, memory.
+
+Usage: python benchmarks/env_throughput.py [--steps 5000] [--resolution 84]
+
+Two random policies are measured: uniform over the 5 actions (episodes end after about 5
+steps, so most steps see a pose for the first time) and a random walk that never terminates
+(episodes run to the time limit and revisit poses, as a learning agent does once it stops
+terminating at random).
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import sb3_aux  # noqa: F401  (registers the environment IDs)
+
+from sb3_aux.envs.house_env import HouseNavEnv
+from sb3_aux.envs.lattice import N_HEADINGS, TERMINATE
+
+
+def raw_render_ms(resolution: int, n: int = 200) -> float:
+    env = HouseNavEnv(house_seed=0, resolution=resolution, render_cache_mb=0)
+    states = np.random.default_rng(0).integers(0, env.graph.n_states, n)
+    start = time.perf_counter()
+    for state in states:
+        x, y = env.graph.positions(state)
+        env.render_camera(float(x), float(y), float(np.pi / 2 * (state % N_HEADINGS)))
+    env.close()
+    return (time.perf_counter() - start) / n * 1000
+
+
+def steps_per_second(resolution: int, steps: int, terminate: bool) -> tuple[float, float]:
+    env = gym.make("VisNav-House-v0", resolution=resolution, episodes_per_house=50)
+    rng = np.random.default_rng(0)
+    n_actions = TERMINATE + 1 if terminate else TERMINATE
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for _ in range(steps):
+        _, _, terminated, truncated, _ = env.step(int(rng.integers(n_actions)))
+        if terminated or truncated:
+            env.reset()
+    elapsed = time.perf_counter() - start
+    house = env.unwrapped
+    hit_rate = house.cache_hits / max(1, house.cache_hits + house.cache_misses)
+    env.close()
+    return steps / elapsed, hit_rate
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=5000)
+    parser.add_argument("--resolution", type=int, default=84)
+    args = parser.parse_args()
+    render_ms = raw_render_ms(args.resolution)
+    print(f"raw render ({args.resolution}x{args.resolution}, TinyRenderer): {render_ms:.2f} ms/frame = {1000 / render_ms:.0f} frames/s")
+    for terminate, label in ((True, "uniform random (5 actions)"), (False, "random walk, no terminate")):
+        rate, hits = steps_per_second(args.resolution, args.steps, terminate)
+        print(f"{label:28s}: {rate:7.0f} steps/s = {rate * render_ms / 1000:.2f}x raw render rate, cache hit rate {hits:.1%}")
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"peak memory (RSS): {peak_mb:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,303 @@
+"""VisNav-Real-v0 on a file laid out by hand exactly like A2C-VN's."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from dataset_helpers import (
+    A2CVN_OFFSET,
+    EMPTY_CELL,
+    PARTIAL_CELL,
+    decode_view,
+    depth_metres,
+    images_per_slot,
+    write_a2cvn_file,
+)
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+import sb3_aux  # noqa: F401  (registers the environment IDs)
+from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
+from sb3_aux.envs.dataset_env import DatasetNavEnv
+from sb3_aux.envs.lattice import BACKWARD, FORWARD, HEADING_STEPS, TERMINATE, TURN_LEFT, TURN_RIGHT
+
+
+@pytest.fixture(scope="module")
+def a2cvn_file(tmp_path_factory):
+    return write_a2cvn_file(tmp_path_factory.mktemp("a2cvn") / "turtle_room_compiled.hdf5")
+
+
+@pytest.fixture()
+def env(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0)
+    yield env
+    env.close()
+
+
+def start_at(env: DatasetNavEnv, cell: tuple[int, int], heading: int, goal: tuple[int, int, int] = (0, 0, 2)):
+    goal_state = env.graph.state_of(goal[:2], goal[2])
+    return env.reset(seed=0, options={"start_state": env.graph.state_of(cell, heading), "goal_state": goal_state})
+
+
+def where(observation) -> tuple[int, int, int]:
+    x, y, r, _ = decode_view(observation["image"])
+    return x, y, r
+
+
+def test_usable_cells_and_goals_follow_a2cvn(env):
+    usable = env.graph.usable
+    assert usable.sum() == 5 * 4 - 2
+    assert not usable[PARTIAL_CELL] and not usable[EMPTY_CELL]
+    for state in env.goal_candidates:
+        (i, j), r = env.graph.cell_and_heading(state)
+        ahead = np.array([i, j]) + HEADING_STEPS[r]
+        inside = (0 <= ahead).all() and (ahead < usable.shape).all()
+        assert not inside or not usable[tuple(ahead)], "a goal must face an edge or an unusable cell"
+    # Every state facing an edge or an unusable cell is a goal candidate.
+    facing_edges, facing_partial_cell, facing_empty_cell = 4 + 3 + 5 + 4, 4, 2
+    assert len(env.goal_candidates) == facing_edges + facing_partial_cell + facing_empty_cell
+
+
+def test_world_positions_follow_the_stored_map_positions(env):
+    assert env.graph.origin == pytest.approx((-0.2 * A2CVN_OFFSET[0], -0.2 * A2CVN_OFFSET[1]), abs=0.02)
+    _, info = start_at(env, (3, 1), 0)
+    assert (info["position"].x, info["position"].y) == pytest.approx(((3 - 2) * 0.2, (1 - 3) * 0.2), abs=0.02)
+
+
+@pytest.mark.parametrize("heading", range(4))
+def test_forward_and_backward_along_each_heading(env, heading):
+    observation, _ = start_at(env, (1, 1), heading)
+    assert where(observation) == (1, 1, heading)
+    observation, reward, terminated, truncated, info = env.step(FORWARD)
+    expected = np.array([1, 1]) + HEADING_STEPS[heading]
+    assert where(observation) == (*expected, heading)
+    assert not info["collided"] and info["traveled_distance"] == pytest.approx(0.2)
+    assert (reward, terminated, truncated) == (0.0, False, False)
+    observation, *_ = env.step(BACKWARD)
+    assert where(observation) == (1, 1, heading)
+
+
+def test_turns_change_only_the_heading(env):
+    observation, _ = start_at(env, (1, 2), 0)
+    for expected_heading in (1, 2, 3, 0):
+        observation, *_ = env.step(TURN_LEFT)
+        assert where(observation) == (1, 2, expected_heading)
+    for expected_heading in (3, 2, 1, 0):
+        observation, *_, info = env.step(TURN_RIGHT)
+        assert where(observation) == (1, 2, expected_heading)
+    assert info["traveled_distance"] == 0.0
+
+
+@pytest.mark.parametrize(
+    "cell, heading, action",
+    [
+        ((0, 1), 2, FORWARD),  # the grid's edge
+        ((0, 1), 0, BACKWARD),
+        ((2, 1), 1, FORWARD),  # into the cell that lacks heading 3
+        ((3, 2), 0, BACKWARD),
+        ((4, 2), 1, FORWARD),  # into the empty cell
+    ],
+)
+def test_blocked_moves_stay_put(env, cell, heading, action):
+    start_at(env, cell, heading)
+    observation, reward, terminated, _, info = env.step(action)
+    assert where(observation) == (*cell, heading)
+    assert info["collided"] and info["traveled_distance"] == 0.0
+    assert reward == 0.0 and not terminated
+
+
+@pytest.mark.parametrize(
+    "cell, heading, success",
+    [
+        ((0, 0), 2, True),  # the goal itself
+        ((1, 1), 2, True),  # diagonal neighbour (0.28 m): success under the paper's Euclidean rule
+        ((0, 1), 2, True),
+        ((2, 0), 2, False),  # one cell further (0.4 m)
+        ((1, 2), 2, False),  # 0.45 m
+        ((0, 0), 1, False),  # right place, wrong heading
+    ],
+)
+def test_terminate_succeeds_within_0_3_m_with_the_goal_heading(env, cell, heading, success):
+    start_at(env, cell, heading, goal=(0, 0, 2))
+    _, reward, terminated, _, info = env.step(TERMINATE)
+    assert terminated and info["success"] is success and info["is_success"] is success
+    assert reward == (1.0 if success else -0.1)
+
+
+def test_each_step_shows_one_of_the_images_stored_for_the_state(env):
+    cell, heading = (3, 1), 0  # 3 stored images
+    assert images_per_slot(*cell, heading) == 3
+    observation, _ = start_at(env, cell, heading)
+    seen = set()
+    for _ in range(60):
+        for _ in range(4):
+            observation, *_ = env.step(TURN_LEFT)
+        x, y, r, k = decode_view(observation["image"])
+        assert (x, y, r) == (*cell, heading)
+        seen.add(k)
+    assert seen == {0, 1, 2}
+
+
+def test_goal_image_is_fixed_for_the_episode_and_shows_the_goal(env):
+    observation, _ = start_at(env, (1, 2), 0, goal=(3, 0, 3))
+    goal = observation["goal"]
+    assert decode_view(goal)[:3] == (3, 0, 3)
+    for action in (TURN_LEFT, FORWARD, TURN_RIGHT, FORWARD, BACKWARD):
+        observation, *_ = env.step(action)
+        np.testing.assert_array_equal(observation["goal"], goal)
+
+
+def test_depth_is_in_metres(env):
+    observation, _ = start_at(env, (3, 2), 1)
+    assert observation["depth"].dtype == np.float32 and observation["depth"].shape == (1, 84, 84)
+    np.testing.assert_allclose(observation["depth"], depth_metres(3, 2, 1), rtol=1e-6)
+
+
+def test_curriculum_bounds_the_start_distance(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, complexity=0.0, verbose=0)
+    lengths = []
+    for seed in range(20):
+        _, info = env.reset(seed=seed)
+        lengths.append(info["shortest_path_length"])
+    assert max(lengths) == 2  # one move, then terminate
+    env.set_complexity(1.0)
+    lengths = [env.reset(seed=seed)[1]["shortest_path_length"] for seed in range(40)]
+    assert max(lengths) > 6
+
+
+def test_same_seed_gives_the_same_episodes_with_augmentation(a2cvn_file):
+    def rollout(seed: int):
+        env = DatasetNavEnv(a2cvn_file, augment=True, verbose=0)
+        observation, info = env.reset(seed=seed)
+        frames, positions = [observation["image"], observation["goal"], observation["depth"]], [info["position"]]
+        actions = np.random.default_rng(1).integers(0, 4, 30)
+        for action in actions:
+            observation, _, _, _, info = env.step(action)
+            frames.append(observation["image"])
+            frames.append(observation["depth"])
+            positions.append(info["position"])
+        return frames, positions
+
+    frames_a, positions_a = rollout(7)
+    frames_b, positions_b = rollout(7)
+    frames_c, positions_c = rollout(8)
+    assert positions_a == positions_b
+    for a, b in zip(frames_a, frames_b):
+        np.testing.assert_array_equal(a, b)
+    assert positions_a != positions_c or any(not np.array_equal(a, c) for a, c in zip(frames_a, frames_c))
+
+
+def test_on_the_fly_augmentation_changes_views_within_the_spaces(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=True, verbose=0)
+    observation, _ = env.reset(seed=3)
+    plain = DatasetNavEnv(a2cvn_file, augment=False, verbose=0)
+    for _ in range(20):
+        assert env.observation_space.contains(observation)
+        observation, *_ = env.step(TURN_LEFT)
+    # Flat colours: the crop changes nothing, so a difference comes from contrast/brightness/noise.
+    (x, y), r = env.graph.cell_and_heading(env.state)
+    stored = plain.reset(seed=0, options={"start_state": env.state})[0]["image"]
+    assert not np.array_equal(observation["image"], stored)
+    assert np.abs(observation["depth"] - depth_metres(x, y, r)).max() <= 0.1 * depth_metres(x, y, r) + 1e-6
+
+
+def test_stored_augmentations_are_used_when_present(tmp_path):
+    path = write_a2cvn_file(tmp_path / "augmented.hdf5", augmented_copies=4)
+    env = DatasetNavEnv(path, augment=True, verbose=0)
+    observation, _ = env.reset(seed=0, options={"start_state": env.graph.state_of((1, 1), 0)})
+    copies = set()
+    for _ in range(40):
+        for _ in range(4):
+            observation, *_ = env.step(TURN_LEFT)
+        red = int(observation["image"][0, 0, 0])
+        copies.add(red - (10 + 40 * 1))
+    assert copies == {0, 1, 2, 3}
+    env.close()
+    assert env._file is None
+
+
+def test_resolution_other_than_the_file_group_is_resized(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, resolution=64, verbose=0)
+    observation, _ = env.reset(seed=0)
+    assert observation["image"].shape == (3, 64, 64) and observation["depth"].shape == (1, 64, 64)
+    assert env.observation_space.contains(observation)
+
+
+def test_render_shows_observation_goal_and_map(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, render_mode="rgb_array", verbose=0)
+    env.reset(seed=0)
+    env.step(FORWARD)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.shape[0] == 256 and frame.shape[1] > 2 * 256
+
+
+def test_says_which_dataset_it_uses(tmp_path, capsys):
+    path = write_a2cvn_file(tmp_path / "announced.hdf5")
+    DatasetNavEnv(path)
+    DatasetNavEnv(path)
+    out = capsys.readouterr().out
+    assert out.count(str(path.resolve())) == 1 and "18 usable cells" in out
+
+
+# Both checkers flag a float depth map shaped like an image; depth is a metric training target,
+# never a policy input (docs/ENVIRONMENTS.md), so these two are expected and nothing else is.
+SB3_DEPTH_WARNINGS = ("observation depth is an image but its `dtype`", "observation space depth is an image but the upper")
+
+
+@pytest.mark.parametrize("augment", [False, True])
+def test_gymnasium_and_sb3_checkers_pass(a2cvn_file, augment):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym_check_env(gym.make("VisNav-Real-v0", dataset_path=a2cvn_file, augment=augment, verbose=0).unwrapped)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sb3_check_env(gym.make("VisNav-Real-v0", dataset_path=a2cvn_file, augment=augment, verbose=0))
+    unexpected = [str(w.message) for w in caught if not any(s in str(w.message) for s in SB3_DEPTH_WARNINGS)]
+    assert unexpected == []
+
+
+def test_time_limit_is_300_steps(a2cvn_file):
+    env = gym.make("VisNav-Real-v0", dataset_path=a2cvn_file, verbose=0)
+    env.reset(seed=0)
+    for step in range(300):
+        *_, truncated, _ = env.step(TURN_LEFT)
+    assert truncated and step == 299
+
+
+def test_shortest_path_agent_succeeds_every_episode(a2cvn_file):
+    venv = DummyVecEnv([lambda: Monitor(DatasetNavEnv(a2cvn_file, augment=True, verbose=0))] * 4)
+    venv.seed(0)
+    agent = ShortestPathAgent(venv)
+    rewards, lengths = evaluate_policy(agent, venv, n_eval_episodes=40, return_episode_rewards=True)
+    assert rewards == [1.0] * 40
+    assert max(lengths) <= 20
+
+    single = DatasetNavEnv(a2cvn_file, augment=False, verbose=0)
+    agent = ShortestPathAgent(single)
+    for seed in range(10):
+        observation, info = single.reset(seed=seed)
+        for step in range(info["shortest_path_length"]):
+            action, _ = agent.predict(observation)
+            assert action.shape == ()
+            observation, reward, terminated, _, _ = single.step(action)
+        assert terminated and reward == 1.0
+
+
+def test_random_agent_acts_uniformly_and_is_reproducible(a2cvn_file):
+    venv = DummyVecEnv([lambda: DatasetNavEnv(a2cvn_file, augment=False, verbose=0)] * 3)
+    observation = venv.reset()
+    actions, _ = RandomAgent(seed=0).predict(observation)
+    assert actions.shape == (3,)
+    agent_a, agent_b = RandomAgent(seed=5), RandomAgent(seed=5)
+    drawn = np.concatenate([agent_a.predict(observation)[0] for _ in range(500)])
+    np.testing.assert_array_equal(drawn, np.concatenate([agent_b.predict(observation)[0] for _ in range(500)]))
+    counts = np.bincount(drawn, minlength=5)
+    assert counts.min() > 200  # 1500 draws over 5 actions: ~300 each
+    single_observation, _ = DatasetNavEnv(a2cvn_file, augment=False, verbose=0).reset(seed=0)
+    assert RandomAgent(seed=0).predict(single_observation)[0].shape == ()
