@@ -3,7 +3,10 @@
 Usage: ``python benchmarks/dataset_env_throughput.py [--dataset PATH] [--steps N]``. Without
 ``--dataset`` it builds a synthetic 150-cell dataset in a temporary folder (so the figure does
 not depend on the default dataset's build), with 3 images per slot like a capture.
-Random actions; episodes reset as they end. Both with and without on-the-fly augmentation.
+Random actions (terminate is 1 in 5, so episodes are short and resets frequent); both with and
+without on-the-fly augmentation. A last line times an environment that does nothing but return
+copies of one observation and info of the same spaces and keys: DummyVecEnv's own cost per step
+(buffer copies, deep copies of every info), the floor under any environment's figure.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -32,6 +36,26 @@ def synthetic_dataset(folder: Path, cells_x: int = 15, cells_y: int = 10, per_sl
     return write_dataset(folder / "synthetic.hdf5", grid, np.zeros((n, 6)), images, depths, source="benchmark")
 
 
+class NullEnv(gym.Env):
+    """Returns copies of one real observation and info; terminates on action 4 like the real env."""
+
+    def __init__(self, path: Path):
+        real = DatasetNavEnv(path, augment=False, verbose=0)
+        self.observation_space, self.action_space = real.observation_space, real.action_space
+        self._observation, self._info = real.reset(seed=0)
+
+    def _copies(self):
+        return {key: value.copy() for key, value in self._observation.items()}, dict(self._info)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return self._copies()
+
+    def step(self, action):
+        observation, info = self._copies()
+        return observation, 0.0, int(action) == 4, False, info
+
+
 def single_env_rate(path: Path, augment: bool, steps: int) -> float:
     env = DatasetNavEnv(path, augment=augment, verbose=0)
     env.reset(seed=0)
@@ -43,8 +67,8 @@ def single_env_rate(path: Path, augment: bool, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def vec_env_rate(path: Path, augment: bool, steps: int) -> float:
-    venv = DummyVecEnv([lambda: DatasetNavEnv(path, augment=augment, verbose=0)] * N_ENVS)
+def vec_env_rate(make_env, steps: int) -> float:
+    venv = DummyVecEnv([make_env] * N_ENVS)
     venv.seed(0)
     venv.reset()
     rounds = max(1, steps // N_ENVS)
@@ -64,8 +88,10 @@ def main() -> None:
         path = args.dataset or synthetic_dataset(Path(folder))
         for augment in (False, True):
             one = single_env_rate(path, augment, args.steps)
-            many = vec_env_rate(path, augment, args.steps)
+            many = vec_env_rate(lambda: DatasetNavEnv(path, augment=augment, verbose=0), args.steps)
             print(f"augment={augment!s:5}  1 env: {one:8,.0f} steps/s   {N_ENVS} envs (DummyVecEnv): {many:8,.0f} steps/s")
+        floor = vec_env_rate(lambda: NullEnv(path), args.steps)
+        print(f"floor: an env doing nothing, {N_ENVS} envs (DummyVecEnv): {floor:8,.0f} steps/s")
 
 
 if __name__ == "__main__":

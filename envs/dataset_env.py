@@ -26,7 +26,7 @@ import cv2
 import numpy as np
 
 from sb3_aux.envs.augmentation import Augmenter
-from sb3_aux.envs.dataset_format import NavDataset, load_dataset, open_dataset_file, resolution_groups
+from sb3_aux.envs.dataset_format import load_dataset, open_dataset_file, resolution_groups
 from sb3_aux.envs.house_map import MapFrame, draw_episode
 from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, LatticeGraph
 from sb3_aux.envs.nav_env import MAX_DEPTH, LatticeNavEnv
@@ -39,7 +39,6 @@ MAP_PIXELS_PER_METRE = 80
 class PreparedDataset:
     """A dataset laid out for per-step lookups; shared, read-only, by every env of a process."""
 
-    path: Path
     source: str
     group: str
     """The file's ``{H}x{W}`` group the images come from."""
@@ -54,6 +53,11 @@ class PreparedDataset:
     """(S, K) image indices per lattice state, valid entries first."""
     slot_counts: np.ndarray
     """(S,) number of valid entries of each row of ``slot_images``."""
+    goal_states: np.ndarray
+    """(G,) states facing an unusable cell or the grid's edge: the goal candidates."""
+    goal_distances: dict[int, np.ndarray]
+    """Goal state -> (S,) fewest moves into its success region, computed once per process
+    (every env of a process shares them, instead of each repeating the searches)."""
 
     @functools.cached_property
     def images_hwc(self) -> np.ndarray:
@@ -102,8 +106,12 @@ def _prepare(path: str, modified_ns: int, resolution: int) -> PreparedDataset:
     # Valid entries first, in their stored order, so a draw below the count picks a stored image.
     per_state = np.take_along_axis(per_state, np.argsort(per_state < 0, axis=1, kind="stable"), axis=1)
     images = _resize_images(dataset.images, resolution)
+    states = np.arange(graph.n_states)
+    # A state faces an unusable cell or the edge exactly when its forward move is blocked.
+    goal_states = states[graph.transitions[:, FORWARD] == states]
+    if goal_states.size == 0:
+        raise ValueError(f"Dataset {path!r} has no state facing a wall or edge to use as a goal.")
     return PreparedDataset(
-        path=file_path,
         source=dataset.source,
         group=dataset.group,
         depth_scale=dataset.depth_scale,
@@ -112,6 +120,8 @@ def _prepare(path: str, modified_ns: int, resolution: int) -> PreparedDataset:
         graph=graph,
         slot_images=_read_only(per_state),
         slot_counts=_read_only((per_state >= 0).sum(axis=1)),
+        goal_states=_read_only(goal_states),
+        goal_distances={int(g): _read_only(graph.distances_to(graph.success_states(g))) for g in goal_states},
     )
 
 
@@ -151,11 +161,7 @@ class DatasetNavEnv(LatticeNavEnv):
         self.augment = bool(augment)
         self._data = _prepare(str(path), path.stat().st_mtime_ns, self.resolution)
         self.graph = self._data.graph
-        # A state faces an unusable cell or the edge exactly when its forward move is blocked.
-        states = np.arange(self.graph.n_states)
-        self.goal_candidates = states[self.graph.transitions[:, FORWARD] == states]
-        if self.goal_candidates.size == 0:
-            raise ValueError(f"Dataset {os.fspath(path)!r} has no state facing a wall or edge to use as a goal.")
+        self.goal_candidates = self._data.goal_states
         self._file = self._stored_augmentations = None
         self._map: tuple[np.ndarray, MapFrame] | None = None
         if self.augment:
@@ -183,6 +189,10 @@ class DatasetNavEnv(LatticeNavEnv):
     # --- the world ---------------------------------------------------------------------------
     def _begin_episode(self, reseeded: bool) -> None:
         """The world never changes: graph and goal candidates are set once in ``__init__``."""
+
+    def distances_to_goal(self, goal_state: int) -> np.ndarray:
+        shared = self._data.goal_distances.get(goal_state)
+        return super().distances_to_goal(goal_state) if shared is None else shared
 
     def _draw_image_index(self, state: int) -> int:
         count = self._data.slot_counts[state]

@@ -114,7 +114,9 @@ def open_dataset_file(path: str | os.PathLike) -> h5py.File:
             "(build one with `sb3-aux dataset capture` or `sb3-aux dataset import`)."
         )
     if path.is_dir():
-        raise DatasetFormatError(path, "is a folder, not a compiled .hdf5 file (raw captures go through `sb3-aux dataset import`).")
+        raise DatasetFormatError(
+            path, "is a folder, not a compiled .hdf5 file (raw captures go through `sb3-aux dataset import`)."
+        )
     if not h5py.is_hdf5(path):
         raise DatasetFormatError(path, "is not an HDF5 file; expected a compiled dataset (.hdf5).")
     try:
@@ -240,6 +242,14 @@ def load_dataset(
     return dataset
 
 
+def check_writable(path: str | os.PathLike, overwrite: bool) -> Path:
+    """``path`` as a Path; an existing file is an error unless ``overwrite`` (checked before long builds)."""
+    path = Path(path).expanduser()
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"Dataset file {os.fspath(path)!r} already exists; choose another path or pass overwrite=True.")
+    return path
+
+
 def write_dataset(
     path: str | os.PathLike,
     grid: np.ndarray,
@@ -268,9 +278,7 @@ def write_dataset(
     complete, so a crash never leaves a truncated file under the real name. It is checked by
     reading it back with :func:`load_dataset`.
     """
-    path = Path(path).expanduser()
-    if path.exists() and not overwrite:
-        raise FileExistsError(f"Dataset file {os.fspath(path)!r} already exists; choose another path or pass overwrite=True.")
+    path = check_writable(path, overwrite)
     if depth_units not in DEPTH_UNITS:
         raise ValueError(f"depth_units must be one of {sorted(DEPTH_UNITS)}, got {depth_units!r}.")
     if (augmented_images is None) != (augmented_depths is None):

@@ -16,7 +16,14 @@ from tqdm.auto import tqdm
 
 from sb3_aux.envs.cache import cache_dir
 from sb3_aux.envs.dataset_env import coverage_map
-from sb3_aux.envs.dataset_format import NavDataset, load_dataset, resolution_groups, open_dataset_file, write_dataset
+from sb3_aux.envs.dataset_format import (
+    NavDataset,
+    check_writable,
+    load_dataset,
+    open_dataset_file,
+    resolution_groups,
+    write_dataset,
+)
 from sb3_aux.envs.lattice import CELL_SIZE, HEADING_YAWS, N_HEADINGS, largest_component
 
 RAW_LOG = "info.txt"
@@ -42,7 +49,9 @@ def read_capture_log(folder: Path) -> np.ndarray:
     """(M, 10) float64 rows of ``folder/info.txt`` (columns :data:`RAW_COLUMNS`)."""
     log = folder / RAW_LOG
     if not log.is_file():
-        raise FileNotFoundError(f"Raw capture folder {os.fspath(folder)!r} has no {RAW_LOG} (one line per capture: {' '.join(RAW_COLUMNS)}).")
+        raise FileNotFoundError(
+            f"Raw capture folder {os.fspath(folder)!r} has no {RAW_LOG} (one line per capture: {' '.join(RAW_COLUMNS)})."
+        )
     rows = []
     for number, line in enumerate(log.read_text().splitlines(), start=1):
         if not line.strip():
@@ -132,6 +141,7 @@ def import_raw_captures(
     :param frame: which logged pose bins the images: ``"map"`` (localised) or ``"odom"``.
     """
     folder = Path(folder).expanduser()
+    check_writable(output, overwrite)
     if frame not in POSE_COLUMNS:
         raise ValueError(f"frame must be one of {sorted(POSE_COLUMNS)}, got {frame!r}.")
     log = read_capture_log(folder)
@@ -146,9 +156,10 @@ def import_raw_captures(
         capture = int(log[row, 0])
         rgb = cv2.cvtColor(_read_image(folder / "images" / f"{capture}.png", cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
         images[n] = cv2.resize(rgb, (resolution, resolution), interpolation=cv2.INTER_AREA)
-        depth = _read_image(folder / "depths" / f"{capture}.png", cv2.IMREAD_UNCHANGED)
+        depth_path = folder / "depths" / f"{capture}.png"
+        depth = _read_image(depth_path, cv2.IMREAD_UNCHANGED)
         if depth.ndim != 2:
-            raise ValueError(f"Depth image {os.fspath(folder / 'depths' / f'{capture}.png')!r} has {depth.shape[2]} channels; expected one (16-bit depth).")
+            raise ValueError(f"Depth image {os.fspath(depth_path)!r} has {depth.shape[2]} channels; expected one (16-bit depth).")
         depths[n] = cv2.resize(depth, (resolution, resolution), interpolation=cv2.INTER_NEAREST)
     positions = log[rows][:, 4:10].astype(np.float32)  # odometry x, y, yaw, then map x, y, yaw
     return write_dataset(
@@ -249,7 +260,7 @@ def dataset_info(path: str | os.PathLike, output_dir: str | os.PathLike | None =
             images=data.n_images,
             images_per_slot=(int(filled.min()), float(filled.mean()), int(filled.max())),
             augmented_copies=0 if data.augmented_images is None else int(data.augmented_images.shape[1]),
-            depth_range_m=(float(valid.min() * data.depth_scale) if valid.size else 0.0, float(data.depths.max() * data.depth_scale)),
+            depth_range_m=(float(valid.min()) * data.depth_scale if valid.size else 0.0, float(data.depths.max()) * data.depth_scale),
             cell_size=data.cell_size,
             origin=data.origin,
             pictures=pictures,
@@ -297,6 +308,7 @@ def capture_house(
 
     if images_per_pose < 1:
         raise ValueError(f"images_per_pose must be >= 1, got {images_per_pose}.")
+    check_writable(output, overwrite)
     env = HouseNavEnv(house_seed=house_seed, resolution=resolution)
     try:
         graph = env.graph
@@ -304,7 +316,7 @@ def capture_house(
         low = np.argwhere(usable).min(axis=0)
         high = np.argwhere(usable).max(axis=0) + 1
         usable = usable[low[0]:high[0], low[1]:high[1]]
-        origin = tuple(float(o) for o in np.asarray(graph.origin) + low * graph.cell_size)
+        origin = tuple(round(float(o), 6) for o in np.asarray(graph.origin) + low * graph.cell_size)
         cells = np.argwhere(usable)
         n = len(cells) * N_HEADINGS * images_per_pose
         rng = np.random.default_rng(seed)

@@ -11,7 +11,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMAND_MODULES = ("sb3_aux.envs.house_cli",)
+COMMAND_MODULES = ("sb3_aux.envs.house_cli", "sb3_aux.envs.dataset_cli")
 """Modules that add sub-commands (imported lazily: each pulls in its own dependencies)."""
 
 

@@ -42,7 +42,8 @@ def test_round_trip_keeps_arrays_and_attributes(tmp_path):
     np.testing.assert_array_equal(data.positions, positions)
     np.testing.assert_array_equal(data.images, images)
     np.testing.assert_array_equal(data.depths, depths)
-    assert (data.group, data.source, data.origin, data.cell_size, data.depth_scale) == ("40x40", "unit test", (1.5, -2.0), 0.2, 0.001)
+    assert (data.group, data.source, data.origin) == ("40x40", "unit test", (1.5, -2.0))
+    assert (data.cell_size, data.depth_scale) == (0.2, 0.001)
     assert data.augmented_images is None and data.file is None
     with h5py.File(path, "r") as file:
         assert file.attrs["format_version"] == FORMAT_VERSION and file.attrs["depth_units"] == "millimetres"
