@@ -56,7 +56,7 @@ class HouseNavEnv(LatticeNavEnv):
     :param episodes_per_house: episodes before the next house is drawn (DMHouse: 50).
     :param resolution: image side in pixels (default 84).
     :param complexity: curriculum bound in [0, 1] on the start-to-goal shortest path.
-    :param renderer: "tiny" (TinyRenderer on the CPU) or "egl" (OpenGL, when a GPU is present).
+    :param renderer: "tiny" (TinyRenderer on the CPU; an EGL option is not available yet).
     :param render_cache_mb: memory bound of the per-house cache of rendered views.
     :param render_mode: ``None`` or "rgb_array" (observation | goal | top-down map).
     """
@@ -80,7 +80,7 @@ class HouseNavEnv(LatticeNavEnv):
         if not isinstance(episodes_per_house, (int, np.integer)) or episodes_per_house < 1:
             raise ValueError(f"episodes_per_house must be a positive int, got {episodes_per_house!r}.")
         if renderer not in RENDERERS:
-            raise ValueError(f"renderer must be one of {RENDERERS} ('egl' needs a GPU), got {renderer!r}.")
+            raise ValueError(f"renderer must be one of {RENDERERS}, got {renderer!r}.")
         if render_cache_mb < 0:
             raise ValueError(f"render_cache_mb must be >= 0, got {render_cache_mb!r}.")
         self.house_seed = house_seed

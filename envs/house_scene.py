@@ -20,7 +20,8 @@ from sb3_aux.envs.house_layout import DOOR_HEIGHT, WALL_HEIGHT, HouseLayout, Mat
 CAMERA_HEIGHT = 1.0
 FIELD_OF_VIEW = 90.0
 NEAR, FAR = 0.05, 20.0
-RENDERERS = ("tiny", "egl")
+RENDERERS = ("tiny",)
+"""EGL is not offered yet: its plugin cannot draw meshes given as vertex arrays."""
 _CYLINDER_SIDES = 10
 
 
@@ -205,12 +206,12 @@ class HouseScene:
     """One PyBullet client showing one house at a time, with a first-person camera.
 
     :param resolution: image side in pixels.
-    :param renderer: "tiny" (TinyRenderer, CPU) or "egl" (OpenGL through EGL, for GPU machines).
+    :param renderer: "tiny" (PyBullet's TinyRenderer, on the CPU).
     """
 
     def __init__(self, resolution: int, renderer: str = "tiny"):
         if renderer not in RENDERERS:
-            raise ValueError(f"renderer must be one of {RENDERERS} ('egl' needs a GPU), got {renderer!r}.")
+            raise ValueError(f"renderer must be one of {RENDERERS}, got {renderer!r}.")
         with _quiet_stdout():
             import pybullet
             import pybullet_data
@@ -220,21 +221,10 @@ class HouseScene:
         self._p = pybullet
         self.resolution = resolution
         self.renderer_flag = pybullet.ER_TINY_RENDERER
-        if renderer == "egl":
-            self._load_egl()
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self._atlas_path = textures.atlas_path()
         self.projection = self.client.computeProjectionMatrixFOV(FIELD_OF_VIEW, 1.0, NEAR, FAR)
         self.layout: HouseLayout | None = None
-
-    def _load_egl(self) -> None:
-        import pkgutil
-
-        egl = pkgutil.get_loader("eglRenderer")
-        plugin = self.client.loadPlugin(egl.get_filename(), "_eglRendererPlugin") if egl else -1
-        if plugin < 0:
-            raise RuntimeError("renderer='egl' could not load PyBullet's EGL plugin; use renderer='tiny'.")
-        self.renderer_flag = self._p.ER_BULLET_HARDWARE_OPENGL
 
     def show(self, layout: HouseLayout) -> None:
         """Replace the scene by ``layout``'s house."""
