@@ -104,7 +104,7 @@ class AuxA2C(A2C):
         rms_prop_eps: float = 1e-5,
         aux_tasks: str | dict[str, dict[str, Any]] | None = "ours",
         replay_buffer_size: int = 2000,
-        replay_batch_size: int = 16,
+        replay_batch_size: int = 8,
         replay_sequence_length: int = 20,
         replay_depth_pooling: int = 4,
         n_envs: int = 16,

@@ -56,13 +56,14 @@ class AttentionReconstruction(AuxTask):
     ``MSE(Phi -> goal) + MSE(phi_g -> goal) + lambda_m * mean|psi_g|``.
 
     :param lambda_m: weight of the mask's L1 penalty (the paper gives no value)
-    :param size: side of the reconstructed goal (the target is the goal area-pooled to it)
+    :param size: side of the reconstructed goal (the target is the goal area-pooled to it;
+        21 = 84 px pooled 4x4)
     :param hidden_channels: channels of the decoder's intermediate maps
     """
 
     data_source = DataSource.ROLLOUT
 
-    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, size: int = 42, hidden_channels: int = 32):
+    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, size: int = 21, hidden_channels: int = 8):
         super().__init__(context)
         self.lambda_m = lambda_m
         self.size = size

@@ -24,7 +24,7 @@ class DepthPrediction(AuxTask):
 
     data_source = DataSource.REPLAY
 
-    def __init__(self, context: AuxTaskContext, hidden_channels: int = 32):
+    def __init__(self, context: AuxTaskContext, hidden_channels: int = 16):
         super().__init__(context)
         channels, size, _ = context.feature_shapes.joint_conv
         depth_size = context.observation_shapes(self.data_source)["depth"][-1]

@@ -33,8 +33,8 @@ def pixel_change_rewards(frames: th.Tensor, cell_size: int, crop: int) -> th.Ten
 class DuelingDeconvHead(nn.Module):
     """LSTM output -> per-cell, per-action Q values, ``Q = V + A - mean_a A``.
 
-    Value and advantage are separate deconv streams (A2C-VN averaged its single value
-    channel, which made its "dueling" form an identity).
+    One deconv stack outputs 1 value channel and n_actions advantage channels (A2C-VN
+    averaged over a single channel, which made its "dueling" form an identity).
 
     :param in_features: LSTM output size
     :param n_actions: number of actions
@@ -47,14 +47,17 @@ class DuelingDeconvHead(nn.Module):
         super().__init__()
         self.hidden_shape = (hidden_channels, hidden_size, hidden_size)
         self.fc = nn.Sequential(nn.Linear(in_features, hidden_channels * hidden_size * hidden_size), nn.ReLU())
-        self.value = ConvDecoder(hidden_channels, hidden_size, 1, out_size)
-        self.advantage = ConvDecoder(hidden_channels, hidden_size, n_actions, out_size)
+        self.decoder = ConvDecoder(hidden_channels, hidden_size, 1 + n_actions, out_size)
+
+    def value_and_advantage(self, features: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """(N, in_features) -> values (N, 1, s, s) and advantages (N, n_actions, s, s)."""
+        out = self.decoder(self.fc(features).reshape(-1, *self.hidden_shape))
+        return out[:, :1], out[:, 1:]
 
     def forward(self, features: th.Tensor) -> th.Tensor:
         """(N, in_features) -> (N, n_actions, out_size, out_size) Q values."""
-        hidden = self.fc(features).reshape(-1, *self.hidden_shape)
-        advantage = self.advantage(hidden)
-        return self.value(hidden) + advantage - advantage.mean(dim=1, keepdim=True)
+        value, advantage = self.value_and_advantage(features)
+        return value + advantage - advantage.mean(dim=1, keepdim=True)
 
 
 @register_aux_task("pixel_control")

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from torch import nn
-
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
 from sb3_aux.common.torch_layers import ConvDecoder, masked_mean, pooled_image
 
@@ -17,31 +15,32 @@ RECONSTRUCTED_KEYS = ("image", "goal", "depth")
 
 @register_aux_task("reconstruction")
 class Reconstruction(AuxTask):
-    """Three decoders on the joint conv features of the rollout rows; the loss is the sum of
-    the three MSEs against area-pooled targets (images in [0, 1], depth in metres).
+    """One decoder on the joint conv features of the rollout rows predicts the observation
+    RGB, the goal RGB and the depth as stacked channels; the loss is the sum of the three
+    MSEs against area-pooled targets (images in [0, 1], depth in metres).
 
-    :param size: side of the reconstructed maps (A2C-VN: 42, a 2x2 pooling of 84 px)
-    :param hidden_channels: channels of the decoders' intermediate maps
+    :param size: side of the reconstructed maps (21 = 84 px pooled 4x4; A2C-VN used 42, about
+        4x the decoder cost on CPU)
+    :param hidden_channels: channels of the decoder's intermediate maps
     """
 
     data_source = DataSource.ROLLOUT
 
-    def __init__(self, context: AuxTaskContext, size: int = 42, hidden_channels: int = 32):
+    def __init__(self, context: AuxTaskContext, size: int = 21, hidden_channels: int = 16):
         super().__init__(context)
         self.size = size
         channels, side, _ = context.feature_shapes.joint_conv
         shapes = context.observation_shapes(self.data_source)
-        self.decoders = nn.ModuleDict(
-            {key: ConvDecoder(channels, side, shapes[key][0], size, hidden_channels) for key in RECONSTRUCTED_KEYS}
-        )
+        self.target_channels = [shapes[key][0] for key in RECONSTRUCTED_KEYS]
+        self.decoder = ConvDecoder(channels, side, sum(self.target_channels), size, hidden_channels)
 
     def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:
-        features = batch.features.conv.joint_conv
+        predictions = self.decoder(batch.features.conv.joint_conv).split(self.target_channels, dim=1)
         errors = {}
-        for key, decoder in self.decoders.items():
+        for key, predicted in zip(RECONSTRUCTED_KEYS, predictions):
             target = pooled_image(batch.observations[key], self.size)
             if key != "depth":
                 target = target / 255.0
-            errors[key] = masked_mean((decoder(features) - target) ** 2, batch.mask)
+            errors[key] = masked_mean((predicted - target) ** 2, batch.mask)
         loss = sum(errors.values())
         return AuxLoss(loss, {f"reconstruction_{key}": error.item() for key, error in errors.items()})

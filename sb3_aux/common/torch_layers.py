@@ -17,12 +17,14 @@ def conv_output_shape(module: nn.Module, input_shape: tuple[int, ...]) -> tuple[
 
 
 class ConvDecoder(nn.Module):
-    """Transposed-conv decoder from a square feature map to a square output map.
+    """Decoder from a square feature map to a square output map.
 
-    Each stride-2 layer (kernel 4, padding 1) exactly doubles the side while doubling stays
-    within ``out_size``; a last stride-1 transposed conv with kernel ``out_size - side + 1``
-    lands on ``out_size`` exactly, so any target size (20, 21, 42, 84, ...) is reached without
-    cropping or interpolation.
+    Each stride-2 transposed conv (kernel 4, padding 1) exactly doubles the side while
+    doubling stays within ``out_size``; a last stride-1 transposed conv with kernel
+    ``out_size - side + 1`` lands on ``out_size`` exactly, so any target size (20, 21, 42,
+    84, ...) is reached without cropping or interpolation. When no doubling fits, a 3x3 conv
+    comes first, so that the decoder is never a single linear layer. Several targets share one decoder by stacking their channels, which costs
+    little more than one.
 
     :param in_channels: channels of the input map (B, in_channels, in_size, in_size)
     :param in_size: side of the input map
@@ -31,12 +33,15 @@ class ConvDecoder(nn.Module):
     :param hidden_channels: channels of the intermediate maps
     """
 
-    def __init__(self, in_channels: int, in_size: int, out_channels: int, out_size: int, hidden_channels: int = 32):
+    def __init__(self, in_channels: int, in_size: int, out_channels: int, out_size: int, hidden_channels: int = 16):
         super().__init__()
         if out_size < in_size:
             raise ValueError(f"ConvDecoder cannot shrink a {in_size}x{in_size} map to {out_size}x{out_size}")
         layers: list[nn.Module] = []
         side, channels = in_size, in_channels
+        if 2 * side > out_size:
+            layers += [nn.Conv2d(channels, hidden_channels, kernel_size=3, padding=1), nn.ReLU()]
+            channels = hidden_channels
         while 2 * side <= out_size:
             layers += [nn.ConvTranspose2d(channels, hidden_channels, kernel_size=4, stride=2, padding=1), nn.ReLU()]
             side, channels = 2 * side, hidden_channels
