@@ -18,7 +18,6 @@ CELL_SIZE = 0.2
 N_HEADINGS = 4
 N_ACTIONS = 5
 FORWARD, BACKWARD, TURN_LEFT, TURN_RIGHT, TERMINATE = range(N_ACTIONS)
-ACTION_NAMES = ("forward", "backward", "turn_left", "turn_right", "terminate")
 HEADING_STEPS = np.array([(1, 0), (0, 1), (-1, 0), (0, -1)], dtype=np.int64)
 """Cell offset of a forward move for headings 0..3 (yaw 0, +90°, 180°, -90°)."""
 HEADING_YAWS = np.array([0.0, np.pi / 2, np.pi, -np.pi / 2])
