@@ -1,36 +1,99 @@
-"""Shared helpers of the AuxA2C tests: a tiny dataset for VisNav-Real-v0 and small batches."""
+"""Shared helpers of the AuxA2C tests: a tiny room dataset for VisNav-Real-v0, small learners."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import cv2
 import numpy as np
+import pytest
 
+from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.envs.dataset_format import write_dataset
 
 HEADING_YAWS = (0.0, np.pi / 2, np.pi, -np.pi / 2)
+FORWARD_STEPS = ((1, 0), (0, 1), (-1, 0), (0, -1))
+CELL_METRES = 0.2
+
+
+def _room_view(
+    wall: np.ndarray, cells_ahead: int, lateral: int, resolution: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """What a camera sees facing a textured wall ``cells_ahead`` cells away, shifted sideways by
+    ``lateral`` cells: the wall band shrinks with distance, the texture slides with position."""
+    distance = (cells_ahead + 0.5) * CELL_METRES
+    image = np.empty((resolution, resolution, 3), dtype=np.uint8)
+    half_band = int(round(resolution * 0.45 / (1.0 + 1.5 * cells_ahead)))
+    top, bottom = resolution // 2 - half_band, resolution // 2 + half_band
+    image[:top] = (200, 200, 210)  # ceiling
+    image[bottom:] = (90, 80, 70)  # floor
+    band_width = int(round(resolution * 2.0 / (1.0 + 1.5 * cells_ahead)))
+    texture = cv2.resize(wall, (band_width, bottom - top), interpolation=cv2.INTER_NEAREST)
+    shift = int(round(lateral * band_width / 4)) % band_width
+    texture = np.roll(texture, shift, axis=1)
+    start = (band_width - resolution) // 2
+    columns = (np.arange(resolution) + start) % band_width
+    image[top:bottom] = texture[:, columns]
+    # Depth: the wall's distance across its band, nearer floor / ceiling towards the edges.
+    rows_from_centre = np.abs(np.arange(resolution) - resolution / 2) + 1.0
+    row_depth = np.where(rows_from_centre > half_band, 0.3 * resolution / rows_from_centre, distance)
+    depth = np.repeat(np.minimum(row_depth, distance)[:, None], resolution, axis=1).astype(np.float32)
+    return image, depth
 
 
 def write_tiny_dataset(path: Path, cells_x: int = 3, cells_y: int = 2, resolution: int = 84, seed: int = 0) -> Path:
-    """A fully usable cells_x x cells_y grid, one distinct image per (cell, heading).
+    """A fully usable cells_x x cells_y room, one image per (cell, heading).
 
-    Each view is a coarse random colour pattern (8x8 blocks upscaled), so every state looks
-    different and the goal views are recognisable; depth is a per-view constant in mm.
+    The four walls carry four coarse random colour patterns; a view shows the wall the agent
+    faces, smaller the farther it is, slid sideways with the agent's position along it.
     """
     rng = np.random.default_rng(seed)
+    walls = rng.integers(0, 256, size=(4, 6, 8, 3), dtype=np.uint8)
     n_images = cells_x * cells_y * 4
     grid = -np.ones((cells_x, cells_y, 4, 1), dtype=np.int32)
     positions = np.zeros((n_images, 6), dtype=np.float32)
-    blocks = rng.integers(0, 256, size=(n_images, 8, 8, 3), dtype=np.uint8)
-    scale = -(-resolution // 8)
-    images = np.ascontiguousarray(blocks.repeat(scale, axis=1).repeat(scale, axis=2)[:, :resolution, :resolution])
-    depths = np.repeat(rng.integers(500, 3000, size=(n_images, 1, 1)), resolution, 1).repeat(resolution, 2)
+    images = np.zeros((n_images, resolution, resolution, 3), dtype=np.uint8)
+    depths = np.zeros((n_images, resolution, resolution), dtype=np.float32)
     index = 0
     for i in range(cells_x):
         for j in range(cells_y):
-            for heading in range(4):
+            for heading, (dx, dy) in enumerate(FORWARD_STEPS):
+                cells_ahead = {1: cells_x - 1 - i, -1: i}[dx] if dx else {1: cells_y - 1 - j, -1: j}[dy]
+                lateral = j * dx - i * dy
+                images[index], depths[index] = _room_view(walls[heading], cells_ahead, lateral, resolution)
                 grid[i, j, heading, 0] = index
-                pose = (0.2 * i, 0.2 * j, HEADING_YAWS[heading])
+                pose = (CELL_METRES * i, CELL_METRES * j, HEADING_YAWS[heading])
                 positions[index] = (*pose, *pose)
                 index += 1
-    return write_dataset(path, grid, positions, images, depths.astype(np.uint16), source="sb3-aux test grid")
+    return write_dataset(path, grid, positions, images, depths, depth_units="metres", source="sb3-aux test room")
+
+
+SMALL_RESOLUTION = 48
+"""Image side of the fast test environments (the network sizes itself from it)."""
+
+
+@pytest.fixture(scope="session")
+def room_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A 3 x 2 room at :data:`SMALL_RESOLUTION` px."""
+    return write_tiny_dataset(tmp_path_factory.mktemp("aux_room") / "room.hdf5", resolution=SMALL_RESOLUTION)
+
+
+def room_env_kwargs(dataset: Path) -> dict:
+    """``env_kwargs`` of VisNav-Real-v0 on ``dataset``: no augmentation, silent, small images."""
+    return {"dataset_path": str(dataset), "augment": False, "verbose": 0, "resolution": SMALL_RESOLUTION}
+
+
+def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 0, **kwargs) -> AuxA2C:
+    """An AuxA2C on the room with few envs, short rollouts and a small replay, on CPU."""
+    options = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4)
+    options.update(kwargs)
+    return AuxA2C(
+        "NavPolicy",
+        "VisNav-Real-v0",
+        aux_tasks=aux_tasks,
+        n_envs=n_envs,
+        env_kwargs=room_env_kwargs(dataset),
+        seed=seed,
+        device="cpu",
+        **options,
+    )

@@ -8,10 +8,9 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
-from gymnasium import spaces
 from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.buffers import RecurrentDictRolloutBuffer
-from sb3_contrib.common.recurrent.type_aliases import RNNStates
+from sb3_contrib.common.recurrent.type_aliases import RecurrentDictRolloutBufferSamples, RNNStates
 from stable_baselines3 import A2C
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
@@ -21,7 +20,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from stable_baselines3.common.utils import explained_variance, update_learning_rate
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_aux.aux_a2c.policies import NavPolicy
+from sb3_aux.aux_a2c.policies import NavFeatures, NavPolicy
 from sb3_aux.aux_tasks.base import (
     AuxBatch,
     AuxTaskContext,
@@ -227,6 +226,20 @@ class AuxA2C(A2C):
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
             update_learning_rate(optimizer, learning_rate)
 
+    def _rollout_batch(self, rollout: RecurrentDictRolloutBufferSamples, features: NavFeatures) -> AuxBatch:
+        """The rollout's padded sequences and their trunk features, for rollout tasks."""
+        n_seq = len(self.rollout_buffer.seq_start_indices)
+        return AuxBatch(
+            observations=rollout.observations,
+            features=features,
+            actions=rollout.actions.long().flatten(),
+            rewards=None,
+            episode_starts=rollout.episode_starts,
+            mask=rollout.mask > 1e-8,
+            n_seq=n_seq,
+            seq_len=len(rollout.mask) // n_seq,
+        )
+
     def _replay_batch(self, sequences: ReplaySequences) -> AuxBatch:
         """Replay sequences -> tensors and one trunk pass from a zero LSTM state."""
         n_seq, seq_len = sequences.rewards.shape
@@ -249,7 +262,8 @@ class AuxA2C(A2C):
         )
 
     def _aux_loss(self, rollout_batch: AuxBatch) -> th.Tensor:
-        """Weighted sum of every task's loss on its batch; logs ``aux/<name>`` and ``aux/total``.
+        """Weighted sum of every task's loss on its batch; logs ``aux/<name>`` (and the task's extras as
+        ``aux/<name>/<key>``) and ``aux/total``.
 
         Replay tasks are skipped while the replay holds too few sequences for them.
         """
@@ -272,7 +286,7 @@ class AuxA2C(A2C):
             result = task.loss(batch, self.policy)
             self.logger.record(f"aux/{name}", result.loss.item())
             for key, value in result.logs.items():
-                self.logger.record(f"aux/{key}", value)
+                self.logger.record(f"aux/{name}/{key}", value)
             total = total + self.aux_task_config[name]["weight"] * result.loss
         self.logger.record("aux/total", total.item())
         return total
@@ -282,26 +296,14 @@ class AuxA2C(A2C):
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         rollout = next(self.rollout_buffer.get(batch_size=None))
-        mask = rollout.mask > 1e-8
-        actions = rollout.actions.long().flatten()
         features = self.policy.extract_nav_features(rollout.observations, rollout.lstm_states.pi, rollout.episode_starts)
+        batch = self._rollout_batch(rollout, features)
         distribution, values = self.policy.action_dist_and_values(features.lstm)
 
-        policy_loss = -masked_mean(rollout.advantages * distribution.log_prob(actions), mask)
-        value_loss = masked_mean((rollout.returns - values.flatten()) ** 2, mask)
-        entropy_loss = -masked_mean(distribution.entropy(), mask)
-        n_seq = len(self.rollout_buffer.seq_start_indices)
-        rollout_batch = AuxBatch(
-            observations=rollout.observations,
-            features=features,
-            actions=actions,
-            rewards=None,
-            episode_starts=rollout.episode_starts,
-            mask=mask,
-            n_seq=n_seq,
-            seq_len=len(mask) // n_seq,
-        )
-        aux_loss = self._aux_loss(rollout_batch)
+        policy_loss = -masked_mean(rollout.advantages * distribution.log_prob(batch.actions), batch.mask)
+        value_loss = masked_mean((rollout.returns - values.flatten()) ** 2, batch.mask)
+        entropy_loss = -masked_mean(distribution.entropy(), batch.mask)
+        aux_loss = self._aux_loss(batch)
         loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss + aux_loss
 
         self.policy.optimizer.zero_grad()

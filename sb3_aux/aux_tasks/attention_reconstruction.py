@@ -81,4 +81,4 @@ class AttentionReconstruction(AuxTask):
         terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal)
         mean_terms = AttentionLossTerms(*(masked_mean(term, batch.mask) for term in terms))
         loss = mean_terms.reconstruction + mean_terms.autoencoder + self.lambda_m * mean_terms.mask_l1
-        return AuxLoss(loss, {f"attention_{name}": value.item() for name, value in mean_terms._asdict().items()})
+        return AuxLoss(loss, {name: value.item() for name, value in mean_terms._asdict().items()})

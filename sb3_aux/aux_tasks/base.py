@@ -78,7 +78,7 @@ class AuxBatch(NamedTuple):
 
 
 class AuxLoss(NamedTuple):
-    """A task's unweighted loss and any extra scalars to log (under ``aux/<key>``)."""
+    """A task's unweighted loss and any extra scalars to log (as ``aux/<task name>/<key>``)."""
 
     loss: th.Tensor
     logs: dict[str, float] = {}

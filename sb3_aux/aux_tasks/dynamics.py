@@ -70,4 +70,4 @@ class Dynamics(AuxTask):
         predicted_next = phi[:, :-1] + self.forward_model(th.cat([phi[:, :-1], one_hot], dim=-1))
         forward_loss = F.mse_loss(predicted_next, phi[:, 1:].detach())
         loss = self.forward_weight * forward_loss + self.inverse_weight * inverse_loss
-        return AuxLoss(loss, {"dynamics_forward": forward_loss.item(), "dynamics_inverse": inverse_loss.item()})
+        return AuxLoss(loss, {"forward": forward_loss.item(), "inverse": inverse_loss.item()})

@@ -43,4 +43,4 @@ class Reconstruction(AuxTask):
                 target = target / 255.0
             errors[key] = masked_mean((predicted - target) ** 2, batch.mask)
         loss = sum(errors.values())
-        return AuxLoss(loss, {f"reconstruction_{key}": error.item() for key, error in errors.items()})
+        return AuxLoss(loss, {key: error.item() for key, error in errors.items()})

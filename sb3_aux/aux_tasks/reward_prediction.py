@@ -78,4 +78,4 @@ class RewardPrediction(AuxTask):
         targets = reward_classes(batch.sequences(batch.rewards)[:, -1])
         loss = F.cross_entropy(logits, targets)
         accuracy = (logits.argmax(dim=1) == targets).float().mean().item()
-        return AuxLoss(loss, {"reward_prediction_accuracy": accuracy})
+        return AuxLoss(loss, {"accuracy": accuracy})

@@ -1,0 +1,180 @@
+"""AuxA2C: construction, defaults, training, logging, save/load, replay files, curriculum."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+import torch as th
+from aux_helpers import SMALL_RESOLUTION, room_dataset, room_env_kwargs, small_learner  # noqa: F401
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.vec_env import DummyVecEnv
+from torch import nn
+from torch.nn import functional as F
+
+from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
+from sb3_aux.aux_a2c.aux_a2c import paper_training_frames
+from sb3_aux.aux_tasks import AuxLoss, AuxTask, DataSource, register_aux_task, resolve_aux_tasks
+from sb3_aux.common import CurriculumCallback
+from sb3_aux.envs.dataset_env import DatasetNavEnv
+
+
+@register_aux_task("test_user_action_prior")
+class UserActionPrior(AuxTask):
+    """A task defined outside the package: predict the rollout's action from pre-LSTM features."""
+
+    data_source = DataSource.ROLLOUT
+
+    def __init__(self, context, hidden_dim: int = 8):
+        super().__init__(context)
+        self.head = nn.Sequential(
+            nn.Linear(context.feature_shapes.pre_lstm, hidden_dim), nn.ReLU(), nn.Linear(hidden_dim, context.n_actions)
+        )
+
+    def loss(self, batch, policy):
+        logits = self.head(batch.features.conv.pre_lstm)
+        return AuxLoss(F.cross_entropy(logits[batch.mask], batch.actions[batch.mask]))
+
+
+def _parameters(model: AuxA2C) -> dict[str, th.Tensor]:
+    named = {f"policy.{k}": v for k, v in model.policy.state_dict().items()}
+    named.update({f"aux.{k}": v for k, v in model.aux_tasks.state_dict().items()})
+    return named
+
+
+def _assert_same_parameters(a: AuxA2C, b: AuxA2C) -> None:
+    pa, pb = _parameters(a), _parameters(b)
+    assert pa.keys() == pb.keys()
+    for key in pa:
+        assert th.equal(pa[key], pb[key]), key
+
+
+def test_defaults_are_the_papers(room_dataset) -> None:  # noqa: F811
+    model = AuxA2C("NavPolicy", "VisNav-Real-v0", env_kwargs=room_env_kwargs(room_dataset), device="cpu")
+    assert model.n_envs == 16 and model.n_steps == 20
+    assert (model.gamma, model.ent_coef, model.vf_coef, model.max_grad_norm) == (0.99, 0.001, 0.5, 0.5)
+    assert model.aux_task_config == resolve_aux_tasks("ours")
+    assert model.replay_buffer.capacity == 2000 and model.learning_rate == 7e-4
+    assert model.learning_rate_decay_frames == 4e7
+    optimizer = model.policy.optimizer
+    assert isinstance(optimizer, th.optim.RMSprop)
+    assert optimizer.defaults["alpha"] == 0.99 and optimizer.defaults["eps"] == 1e-5
+    in_optimizer = {id(p) for group in optimizer.param_groups for p in group["params"]}
+    assert {id(p) for p in model.aux_tasks.parameters()} <= in_optimizer
+    assert {id(p) for p in model.policy.parameters()} <= in_optimizer
+    assert model.observation_space["image"].shape == (3, SMALL_RESOLUTION, SMALL_RESOLUTION)  # env_kwargs reached it
+    assert isinstance(model.env, DummyVecEnv)
+
+
+def test_paper_budget_by_environment_id(room_dataset) -> None:  # noqa: F811
+    assert PAPER_TRAINING_FRAMES == {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000}
+    model = small_learner(room_dataset, "paac")
+    assert paper_training_frames(model.env) == 10_000_000
+    bare = DummyVecEnv([lambda: DatasetNavEnv(**room_env_kwargs(room_dataset))])
+    unnamed = AuxA2C("NavPolicy", bare, aux_tasks="paac", device="cpu")
+    with pytest.raises(ValueError, match="pass total_timesteps"):
+        unnamed.learn()
+
+
+def test_paac_has_no_replay_and_trains(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    assert model.replay_buffer is None and len(model.aux_tasks) == 0
+    before = copy.deepcopy(model.policy.state_dict())
+    model.learn(100)
+    assert model.num_timesteps == 100  # 10 rollouts of 2 envs x 5 steps
+    assert any(not th.equal(before[k], v) for k, v in model.policy.state_dict().items())
+    with pytest.raises(ValueError, match="no replay"):
+        model.save_replay_buffer("unused.pkl")
+
+
+def test_learning_logs_every_aux_loss(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "ours")
+    model.learn(200)
+    logged = model.logger.name_to_value
+    for name in resolve_aux_tasks("ours"):
+        assert f"aux/{name}" in logged, name
+    expected_total = sum(options["weight"] * logged[f"aux/{name}"] for name, options in resolve_aux_tasks("ours").items())
+    assert logged["aux/total"] == pytest.approx(expected_total, rel=1e-4)
+
+
+def test_same_seed_same_weights(room_dataset) -> None:  # noqa: F811
+    # Built and trained one after the other: like SB3, seeding happens at construction.
+    first = small_learner(room_dataset, "ours", seed=3)
+    first.learn(150)
+    second = small_learner(room_dataset, "ours", seed=3)
+    second.learn(150)
+    _assert_same_parameters(first, second)
+    third = small_learner(room_dataset, "ours", seed=4)
+    third.learn(150)
+    assert not all(th.equal(a, b) for a, b in zip(_parameters(first).values(), _parameters(third).values()))
+
+
+def test_user_task_trains_and_survives_save_load(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, {"test_user_action_prior": {"weight": 0.5, "hidden_dim": 4}, "value_replay": {}})
+    head_before = copy.deepcopy(model.aux_tasks["test_user_action_prior"].state_dict())
+    model.learn(100)
+    assert "aux/test_user_action_prior" in model.logger.name_to_value
+    head_after = model.aux_tasks["test_user_action_prior"].state_dict()
+    assert any(not th.equal(head_before[k], v) for k, v in head_after.items())
+    model.save(tmp_path / "user.zip")
+    loaded = AuxA2C.load(tmp_path / "user.zip", device="cpu")
+    assert loaded.aux_task_config["test_user_action_prior"] == {"weight": 0.5, "hidden_dim": 4}
+    _assert_same_parameters(model, loaded)
+
+
+def test_save_load_predict_identical_and_continue_identically(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "ours")
+    model.learn(200)
+    model.save(tmp_path / "model.zip")
+    model.save_replay_buffer(tmp_path / "replay.pkl")
+    loaded = AuxA2C.load(tmp_path / "model.zip", device="cpu")
+    loaded.load_replay_buffer(tmp_path / "replay.pkl", truncate_last_traj=False)
+    _assert_same_parameters(model, loaded)
+
+    # predict: same actions and LSTM states over a few steps
+    obs = model.env.reset()
+    states = (None, None)
+    starts = np.ones(model.n_envs, dtype=bool)
+    for _ in range(4):
+        action_a, state_a = model.predict(obs, state=states[0], episode_start=starts, deterministic=True)
+        action_b, state_b = loaded.predict(obs, state=states[1], episode_start=starts, deterministic=True)
+        assert np.array_equal(action_a, action_b)
+        assert all(np.array_equal(x, y) for x, y in zip(state_a, state_b))
+        states = (state_a, state_b)
+        obs, _, starts, _ = model.env.step(action_a)
+
+    # continuing: one more update on the same rollout gives the same weights (optimizer state restored)
+    loaded.rollout_buffer = copy.deepcopy(model.rollout_buffer)
+    loaded.set_logger(configure(None, []))
+    for learner in (model, loaded):
+        np.random.seed(0)
+        learner.train()
+    _assert_same_parameters(model, loaded)
+    assert len(loaded.policy.optimizer.state) == len(model.policy.optimizer.state) > 0
+
+
+def test_load_replay_truncates_last_trajectories(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "unreal")
+    model.learn(100)
+    model.save_replay_buffer(tmp_path / "replay.pkl")
+    model.load_replay_buffer(tmp_path / "replay.pkl")  # default: truncate
+    next_row = model.replay_buffer.pos
+    model.learn(10, reset_num_timesteps=False)
+    assert np.all(model.replay_buffer.episode_starts[next_row] == 1.0)
+
+
+def test_curriculum_moves_and_logs_complexity(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    curriculum = CurriculumCallback(start=0.3, end=1.0, ramp_start_frames=20, ramp_end_frames=80)
+    model.learn(100, callback=curriculum)
+    assert curriculum.complexity(0) == pytest.approx(0.3) and curriculum.complexity(20) == pytest.approx(0.3)
+    assert curriculum.complexity(50) == pytest.approx(0.65) and curriculum.complexity(500) == pytest.approx(1.0)
+    last_rollout_start = model.num_timesteps - model.n_envs * model.n_steps
+    assert model.env.get_attr("complexity") == [pytest.approx(curriculum.complexity(last_rollout_start))] * 2
+    assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(curriculum.complexity(last_rollout_start))
+
+
+def test_unknown_task_fails_at_construction(room_dataset) -> None:  # noqa: F811
+    with pytest.raises(ValueError, match="registered aux tasks: .*test_user_action_prior"):
+        small_learner(room_dataset, {"no_such_task": {"weight": 1.0}})

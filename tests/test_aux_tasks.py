@@ -1,0 +1,221 @@
+"""Auxiliary tasks: hand-computed targets and losses, gradients, registry and presets."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch as th
+from aux_helpers import room_dataset, small_learner  # noqa: F401  (room_dataset is a fixture)
+
+from sb3_aux.aux_tasks import AUX_TASK_PRESETS, AUX_TASK_REGISTRY, DataSource, resolve_aux_tasks
+from sb3_aux.aux_tasks.attention_reconstruction import attention_loss_terms, combine_attended
+from sb3_aux.aux_tasks.pixel_control import DuelingDeconvHead, pixel_change_rewards
+from sb3_aux.aux_tasks.reward_prediction import NEGATIVE, POSITIVE, ZERO, reward_classes
+from sb3_aux.aux_tasks.value_replay import ValueReplay
+from sb3_aux.common.torch_layers import ConvDecoder, n_step_returns
+
+BUILT_IN_TASKS = {
+    "value_replay",
+    "pixel_control",
+    "reward_prediction",
+    "depth_prediction",
+    "reconstruction",
+    "dynamics",
+    "attention_reconstruction",
+}
+
+
+def test_n_step_returns_cut_at_episode_end() -> None:
+    rewards = th.tensor([[0.0, 1.0, 0.5, 2.0]])
+    dones = th.tensor([[0.0, 1.0, 0.0, 0.0]])  # the episode ends after step 1
+    returns = n_step_returns(rewards, dones, bootstrap=th.tensor([10.0]), gamma=0.5)
+    # step 3: 2 + 0.5 * 10 = 7; step 2: 0.5 + 0.5 * 7 = 4; step 1 (done): 1; step 0: 0 + 0.5 * 1
+    assert th.allclose(returns, th.tensor([[0.5, 1.0, 4.0, 7.0]]))
+
+
+def test_n_step_returns_broadcast_over_cells() -> None:
+    rewards = th.tensor([[[1.0, 0.0]], [[0.0, 2.0]]]).reshape(1, 2, 1, 2)  # (B=1, T=2, 1x2 cells)
+    returns = n_step_returns(rewards, th.zeros(1, 2), bootstrap=th.tensor([[[4.0, 8.0]]]), gamma=0.5)
+    # cell 0: t1 = 0 + 0.5*4 = 2, t0 = 1 + 0.5*2 = 2; cell 1: t1 = 2 + 0.5*8 = 6, t0 = 0 + 3 = 3
+    assert th.allclose(returns, th.tensor([[[[2.0, 3.0]], [[2.0, 6.0]]]]))
+
+
+def test_pixel_change_rewards_hand_computed() -> None:
+    frames = th.zeros(1, 2, 3, 6, 6)
+    frames[0, 1, :, 1, 1] = 255.0  # one pixel of the top-left cell turns white in all channels
+    frames[0, 1, 0, 4, 4] = 255.0  # one pixel of the bottom-right cell changes in the red channel only
+    frames[0, 1, :, 0, 0] = 255.0  # inside the cropped border: ignored
+    rewards = pixel_change_rewards(frames, cell_size=2, crop=1)
+    # crop 1 -> 4x4 pixels, cells of 2x2: change 1 in 1 of 4 pixels -> 0.25; 1/3 channels -> 1/12
+    expected = th.tensor([[[[0.25, 0.0], [0.0, 1.0 / 12.0]]]])
+    assert rewards.shape == (1, 1, 2, 2)
+    assert th.allclose(rewards, expected)
+
+
+def test_dueling_head_is_value_plus_centred_advantage() -> None:
+    th.manual_seed(0)
+    head = DuelingDeconvHead(in_features=8, n_actions=5, out_size=20)
+    features = th.randn(3, 8)
+    q_values = head(features)
+    value, advantage = head.value_and_advantage(features)
+    assert q_values.shape == (3, 5, 20, 20)
+    assert th.allclose(q_values.mean(dim=1, keepdim=True), value, atol=1e-6)
+    assert th.allclose(q_values - value, advantage - advantage.mean(dim=1, keepdim=True), atol=1e-6)
+    # A real dueling head: actions differ (A2C-VN's degenerate form gives identical values).
+    assert (q_values.std(dim=1) > 0).any()
+
+
+@pytest.mark.parametrize("in_size,out_size", [(9, 20), (9, 21), (9, 42), (20, 21), (3, 21)])
+def test_conv_decoder_reaches_any_size(in_size: int, out_size: int) -> None:
+    decoder = ConvDecoder(4, in_size, 2, out_size)
+    assert decoder(th.zeros(1, 4, in_size, in_size)).shape == (1, 2, out_size, out_size)
+
+
+def test_attention_combination_eq7_on_known_masks() -> None:
+    phi_obs, phi_goal = th.full((1, 2, 1, 2), 3.0), th.full((1, 2, 1, 2), 5.0)
+    psi_obs = th.tensor([[[[0.0, 0.5]]]])
+    psi_goal = th.tensor([[[[1.0, 0.5]]]])
+    combined = combine_attended(phi_obs, phi_goal, psi_obs, psi_goal)
+    # location 0: psi_g = 1 -> Phi = phi_g = 5; location 1: 0.5 * 0.5 * 3 + 0.5 * 5 = 3.25
+    assert th.allclose(combined, th.tensor([[[[5.0, 3.25]], [[5.0, 3.25]]]]))
+
+
+def test_attention_loss_terms_eq8() -> None:
+    goal = th.zeros(2, 3, 2, 2)
+    reconstructed = th.full((2, 3, 2, 2), 0.5)
+    autoencoded = th.zeros(2, 3, 2, 2)
+    autoencoded[1] = 1.0
+    psi_goal = th.tensor([[[[1.0, 0.0], [0.0, 0.0]]], [[[1.0, 1.0], [1.0, 1.0]]]])
+    terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal)
+    assert th.allclose(terms.reconstruction, th.tensor([0.25, 0.25]))
+    assert th.allclose(terms.autoencoder, th.tensor([0.0, 1.0]))
+    assert th.allclose(terms.mask_l1, th.tensor([0.25, 1.0]))
+
+
+def test_reward_classes() -> None:
+    classes = reward_classes(th.tensor([0.0, 1.0, -0.1, 0.0, 0.3]))
+    assert classes.tolist() == [ZERO, POSITIVE, NEGATIVE, ZERO, POSITIVE]
+
+
+@pytest.fixture(scope="module")
+def trained_learner(room_dataset):  # noqa: F811
+    """An "ours" learner after a few updates: replay filled, every head built."""
+    learner = small_learner(room_dataset, "ours")
+    learner.learn(200)
+    return learner
+
+
+def _batch_for(learner, task):
+    """The batch the learner would give ``task`` now (rollout, shared replay or own sample)."""
+    if task.data_source is DataSource.ROLLOUT:
+        rollout = next(learner.rollout_buffer.get())
+        features = learner.policy.extract_nav_features(rollout.observations, rollout.lstm_states.pi, rollout.episode_starts)
+        return learner._rollout_batch(rollout, features)
+    if task.own_sampling:
+        sequences = task.sample(learner.replay_buffer, learner.replay_batch_size)
+    else:
+        length = learner.replay_sequence_length
+        sequences = learner.replay_buffer.sample(learner.replay_batch_size, length + 1, length)
+    assert sequences is not None
+    return learner._replay_batch(sequences)
+
+
+def test_ours_builds_every_built_in_task(trained_learner) -> None:
+    assert set(trained_learner.aux_tasks) == BUILT_IN_TASKS
+    dynamics = trained_learner.aux_tasks["dynamics"]
+    assert (dynamics.forward_weight, dynamics.inverse_weight) == (0.5, 0.5)
+
+
+@pytest.mark.parametrize("name", sorted(BUILT_IN_TASKS))
+def test_gradient_reaches_shared_first_conv(trained_learner, name: str) -> None:
+    task = trained_learner.aux_tasks[name]
+    first_conv = trained_learner.policy.features_extractor.shared_conv[0].weight
+    first_conv.grad = None
+    loss = task.loss(_batch_for(trained_learner, task), trained_learner.policy).loss
+    assert loss.dim() == 0 and th.isfinite(loss)
+    loss.backward()
+    assert first_conv.grad is not None and first_conv.grad.abs().sum() > 0
+
+
+def test_value_replay_bootstrap_masked_after_episode_end(trained_learner) -> None:
+    learner = trained_learner
+    length = learner.replay_sequence_length
+    sequences = learner.replay_buffer.sample(learner.replay_batch_size, length + 1, length)
+    rewards = np.zeros_like(sequences.rewards)
+    rewards[:, -2] = 1.0  # the episode's last step earns 1 ...
+    starts = np.zeros_like(sequences.episode_starts)
+    starts[:, -1] = 1.0  # ... and the bootstrap row begins the next episode
+    batch = learner._replay_batch(sequences._replace(rewards=rewards, episode_starts=starts))
+    task = ValueReplay(learner.aux_tasks["value_replay"].context, gamma=0.5)
+    _, values = learner.policy.action_dist_and_values(batch.features.lstm)
+    values = batch.sequences(values.squeeze(-1))[:, :-1]
+    # returns: 1 at the last step, 0.5 ** k for k steps before; no bootstrap value at all
+    expected_returns = th.tensor([0.5 ** (length - 1 - t) for t in range(length)])
+    expected = ((values - expected_returns) ** 2).mean()
+    assert th.allclose(task.loss(batch, learner.policy).loss, expected)
+
+
+def test_reward_prediction_batch_is_balanced(trained_learner) -> None:
+    task = trained_learner.aux_tasks["reward_prediction"]
+    replay = trained_learner.replay_buffer
+    saved_rewards = replay.rewards.copy()
+    try:
+        # One rewarding row in 50: uniform sampling would give ~2% rewarding windows.
+        replay.rewards[:] = 0.0
+        replay.rewards[::50] = 1.0
+        labels = []
+        for _ in range(20):
+            sequences = task.sample(replay, 16)
+            assert np.all(sequences.episode_starts[:, 1:] == 0)  # the frames lie in one episode
+            labels.append(reward_classes(th.as_tensor(sequences.rewards[:, -1])))
+        labels = th.cat(labels)
+        assert (labels == POSITIVE).float().mean() == pytest.approx(0.5, abs=0.01)
+        replay.rewards[:] = 0.0
+        assert np.all(task.sample(replay, 16).rewards == 0)  # no rewarding window: all zero
+    finally:
+        replay.rewards[:] = saved_rewards
+
+
+def test_presets_build_exactly_the_papers_tasks() -> None:
+    unreal = {"pixel_control", "reward_prediction", "value_replay"}
+    a2c_vn = unreal | {"depth_prediction", "reconstruction"}
+    ours = a2c_vn | {"dynamics", "attention_reconstruction"}
+    expected = {
+        "paac": set(),
+        "unreal": unreal,
+        "a2c_vn": a2c_vn,
+        "ours": ours,
+        "ours_no_att": ours - {"attention_reconstruction"},
+        "ours_no_att_dyn": ours - {"attention_reconstruction", "dynamics"},
+    }
+    assert {name: set(resolve_aux_tasks(name)) for name in AUX_TASK_PRESETS} == expected
+    table1 = {
+        "value_replay": 1.0,
+        "pixel_control": 0.8,
+        "reward_prediction": 1.0,
+        "depth_prediction": 0.02,
+        "reconstruction": 0.01,
+        "attention_reconstruction": 0.01,
+        "dynamics": 1.0,  # its forward and inverse terms carry Table 1's 0.5 each
+    }
+    assert {name: options["weight"] for name, options in resolve_aux_tasks("ours").items()} == table1
+
+
+def test_every_built_in_task_is_registered() -> None:
+    assert BUILT_IN_TASKS <= set(AUX_TASK_REGISTRY)
+
+
+@pytest.mark.parametrize(
+    "config,message",
+    [
+        ("oursss", "unknown aux_tasks preset 'oursss'"),
+        ({"pixel_controll": {"weight": 1.0}}, "registered aux tasks: attention_reconstruction"),
+        ({"pixel_control": {"weight": 1.0, "gama": 0.9}}, "unknown option(s) ['gama']"),
+        ({"pixel_control": {"weight": -1.0}}, "weight must be a number >= 0"),
+        ({"pixel_control": {"weight": "high"}}, "weight must be a number >= 0"),
+    ],
+)
+def test_bad_configs_fail_with_the_registered_names(config, message: str) -> None:
+    with pytest.raises(ValueError) as error:
+        resolve_aux_tasks(config)
+    assert message in str(error.value)
