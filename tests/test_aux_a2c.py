@@ -34,7 +34,7 @@ class UserActionPrior(AuxTask):
 
     def loss(self, batch, policy):
         logits = self.head(batch.features.conv.pre_lstm)
-        return AuxLoss(F.cross_entropy(logits[batch.mask], batch.actions[batch.mask]))
+        return AuxLoss(F.cross_entropy(logits, batch.actions))
 
 
 def _parameters(model: AuxA2C) -> dict[str, th.Tensor]:

@@ -108,9 +108,7 @@ def trained_learner(room_dataset):  # noqa: F811
 def _batch_for(learner, task):
     """The batch the learner would give ``task`` now (rollout, shared replay or own sample)."""
     if task.data_source is DataSource.ROLLOUT:
-        rollout = next(learner.rollout_buffer.get())
-        features = learner.policy.extract_nav_features(rollout.observations, rollout.lstm_states.pi, rollout.episode_starts)
-        return learner._rollout_batch(rollout, features)
+        return learner._rollout_batch()
     if task.own_sampling:
         sequences = task.sample(learner.replay_buffer, learner.replay_batch_size)
     else:

@@ -89,3 +89,21 @@ def test_network_sizes_itself_from_the_resolution(resolution: int) -> None:
     features = policy.extract_nav_features(obs, policy.zero_lstm_states(2), th.ones(2))
     assert features.conv.image_conv.shape[1:] == policy.feature_shapes.image_conv
     assert features.conv.joint_conv.shape[1:] == policy.feature_shapes.joint_conv
+
+
+def test_lstm_over_episodes_matches_sb3_contrib_step_by_step() -> None:
+    from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+
+    from sb3_aux.aux_a2c.policies import lstm_over_episodes
+
+    th.manual_seed(0)
+    lstm = th.nn.LSTM(6, 5)
+    n_seq, seq_len = 4, 7
+    features = th.randn(n_seq * seq_len, 6)
+    states = (th.randn(1, n_seq, 5), th.randn(1, n_seq, 5))
+    starts = th.zeros(n_seq, seq_len)
+    starts[0, 3] = starts[1, 0] = starts[2, 1] = starts[2, 6] = 1.0  # sequence 3 has none
+    expected, expected_states = RecurrentActorCriticPolicy._process_sequence(features, states, starts.flatten(), lstm)
+    output, final_states = lstm_over_episodes(features, states, starts.flatten(), lstm)
+    assert th.allclose(output, expected, atol=1e-6)
+    assert all(th.allclose(a, b, atol=1e-6) for a, b in zip(final_states, expected_states))

@@ -10,7 +10,7 @@ import numpy as np
 import torch as th
 from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.buffers import RecurrentDictRolloutBuffer
-from sb3_contrib.common.recurrent.type_aliases import RecurrentDictRolloutBufferSamples, RNNStates
+from sb3_contrib.common.recurrent.type_aliases import RNNStates
 from stable_baselines3 import A2C
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
@@ -20,7 +20,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from stable_baselines3.common.utils import explained_variance, update_learning_rate
 from stable_baselines3.common.vec_env import VecEnv
 
-from sb3_aux.aux_a2c.policies import NavFeatures, NavPolicy
+from sb3_aux.aux_a2c.policies import NavPolicy
 from sb3_aux.aux_tasks.base import (
     AuxBatch,
     AuxTaskContext,
@@ -29,7 +29,6 @@ from sb3_aux.aux_tasks.base import (
     resolve_aux_tasks,
 )
 from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
-from sb3_aux.common.torch_layers import masked_mean
 
 SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
 
@@ -57,7 +56,7 @@ class AuxA2C(A2C):
 
     Every update is one gradient step on ``policy loss + vf_coef * value loss + ent_coef *
     entropy loss + sum_i weight_i * aux_loss_i`` over the whole ``n_envs x n_steps`` rollout
-    (as sb3-contrib's padded sequences) plus, for replay tasks, one shared batch of replay
+    (one sequence per environment) plus, for replay tasks, one shared batch of replay
     sequences (one trunk pass) and any batch a task samples itself. Defaults are the paper's
     ("ours", Table 1).
 
@@ -226,18 +225,30 @@ class AuxA2C(A2C):
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
             update_learning_rate(optimizer, learning_rate)
 
-    def _rollout_batch(self, rollout: RecurrentDictRolloutBufferSamples, features: NavFeatures) -> AuxBatch:
-        """The rollout's padded sequences and their trunk features, for rollout tasks."""
-        n_seq = len(self.rollout_buffer.seq_start_indices)
+    def _rollout_batch(self) -> AuxBatch:
+        """The rollout as ``n_envs`` sequences of ``n_steps`` rows (no padding: the LSTM state is
+        reset inside a sequence at episode starts), with one trunk pass over it."""
+        buffer = self.rollout_buffer
+
+        def by_env(array: np.ndarray) -> th.Tensor:
+            """(n_steps, n_envs, ...) -> (n_envs * n_steps, ...), sequence-major."""
+            return th.as_tensor(array.swapaxes(0, 1).reshape(-1, *array.shape[2:]), device=self.device)
+
+        observations = {key: by_env(value) for key, value in buffer.observations.items()}
+        episode_starts = by_env(buffer.episode_starts)
+        initial_states = (
+            th.as_tensor(buffer.hidden_states_pi[0], device=self.device),
+            th.as_tensor(buffer.cell_states_pi[0], device=self.device),
+        )
+        features = self.policy.extract_nav_features(observations, initial_states, episode_starts)
         return AuxBatch(
-            observations=rollout.observations,
+            observations=observations,
             features=features,
-            actions=rollout.actions.long().flatten(),
+            actions=by_env(buffer.actions).long().flatten(),
             rewards=None,
-            episode_starts=rollout.episode_starts,
-            mask=rollout.mask > 1e-8,
-            n_seq=n_seq,
-            seq_len=len(rollout.mask) // n_seq,
+            episode_starts=episode_starts,
+            n_seq=self.n_envs,
+            seq_len=self.n_steps,
         )
 
     def _replay_batch(self, sequences: ReplaySequences) -> AuxBatch:
@@ -256,7 +267,6 @@ class AuxA2C(A2C):
             actions=th.as_tensor(sequences.actions, device=self.device).flatten(),
             rewards=th.as_tensor(sequences.rewards, device=self.device).flatten(),
             episode_starts=episode_starts.flatten(),
-            mask=th.ones(n_seq * seq_len, dtype=th.bool, device=self.device),
             n_seq=n_seq,
             seq_len=seq_len,
         )
@@ -295,14 +305,15 @@ class AuxA2C(A2C):
         """One gradient step over the rollout (as sequences) and the aux tasks' batches."""
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        rollout = next(self.rollout_buffer.get(batch_size=None))
-        features = self.policy.extract_nav_features(rollout.observations, rollout.lstm_states.pi, rollout.episode_starts)
-        batch = self._rollout_batch(rollout, features)
-        distribution, values = self.policy.action_dist_and_values(features.lstm)
+        batch = self._rollout_batch()
+        distribution, values = self.policy.action_dist_and_values(batch.features.lstm)
+        buffer = self.rollout_buffer
+        advantages = th.as_tensor(buffer.advantages.swapaxes(0, 1).flatten(), device=self.device)
+        returns = th.as_tensor(buffer.returns.swapaxes(0, 1).flatten(), device=self.device)
 
-        policy_loss = -masked_mean(rollout.advantages * distribution.log_prob(batch.actions), batch.mask)
-        value_loss = masked_mean((rollout.returns - values.flatten()) ** 2, batch.mask)
-        entropy_loss = -masked_mean(distribution.entropy(), batch.mask)
+        policy_loss = -(advantages * distribution.log_prob(batch.actions)).mean()
+        value_loss = ((returns - values.flatten()) ** 2).mean()
+        entropy_loss = -distribution.entropy().mean()
         aux_loss = self._aux_loss(batch)
         loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss + aux_loss
 

@@ -104,6 +104,50 @@ class NavFeaturesExtractor(BaseFeaturesExtractor):
         return self.encode(observations).pre_lstm
 
 
+def lstm_over_episodes(
+    features: th.Tensor, lstm_states: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor, lstm: nn.LSTM
+) -> tuple[th.Tensor, tuple[th.Tensor, th.Tensor]]:
+    """sb3-contrib's ``_process_sequence`` for training batches, without its per-step loop.
+
+    Where an episode starts inside a sequence, sb3-contrib steps the LSTM one row at a time
+    (each step re-reading the weights, slow on a CPU). Here every episode piece becomes its own
+    sequence of one packed LSTM call: the same outputs, one fused pass.
+
+    :param features: (n_seq * seq_len, input_size) LSTM inputs, sequence-major
+    :param lstm_states: (n_layers, n_seq, hidden) hidden and cell states before each sequence
+    :param episode_starts: (n_seq * seq_len,) 1 where the state is reset before the row
+    :return: (n_seq * seq_len, hidden) outputs and the (n_layers, n_seq, hidden) final states
+    """
+    n_seq = lstm_states[0].shape[1]
+    starts = episode_starts.reshape(n_seq, -1) > 0.5
+    if not starts.any():
+        return RecurrentActorCriticPolicy._process_sequence(features, lstm_states, episode_starts, lstm)
+    seq_len = starts.shape[1]
+    piece_starts = starts.clone()
+    piece_starts[:, 0] = True
+    piece_of_row = th.cumsum(piece_starts.flatten(), 0) - 1  # pieces are contiguous rows
+    first_row = th.nonzero(piece_starts.flatten()).flatten()
+    n_pieces = len(first_row)
+    lengths = th.bincount(piece_of_row, minlength=n_pieces)
+    position = th.arange(len(piece_of_row), device=features.device) - first_row[piece_of_row]
+    padded = features.new_zeros(n_pieces, int(lengths.max()), features.shape[1])
+    padded[piece_of_row, position] = features
+    # A piece that opens a sequence continues that sequence's state unless an episode starts there.
+    keep = (~starts[:, 0]).to(features.dtype).view(1, n_seq, 1)
+    opens_sequence = first_row % seq_len == 0
+    sequence_of_piece = first_row // seq_len
+    initial = []
+    for state in lstm_states:
+        piece_state = state.new_zeros(state.shape[0], n_pieces, state.shape[2])
+        piece_state[:, opens_sequence] = (state * keep)[:, sequence_of_piece[opens_sequence]]
+        initial.append(piece_state)
+    packed = nn.utils.rnn.pack_padded_sequence(padded, lengths.cpu(), batch_first=True, enforce_sorted=False)
+    output, (hidden, cell) = lstm(packed, tuple(initial))
+    output, _ = nn.utils.rnn.pad_packed_sequence(output, batch_first=True)
+    last_piece = piece_of_row.view(n_seq, seq_len)[:, -1]
+    return output[piece_of_row, position], (hidden[:, last_piece], cell[:, last_piece])
+
+
 class NavPolicy(RecurrentActorCriticPolicy):
     """Recurrent actor-critic with one LSTM shared by actor and critic (the paper's figure 3).
 
@@ -192,7 +236,7 @@ class NavPolicy(RecurrentActorCriticPolicy):
         """
         inputs = preprocess_obs({key: obs[key] for key in POLICY_INPUT_KEYS}, self.observation_space, self.normalize_images)
         conv = self.features_extractor.encode(inputs)
-        lstm_out, new_states = self._process_sequence(conv.pre_lstm, lstm_states, episode_starts, self.lstm_actor)
+        lstm_out, new_states = lstm_over_episodes(conv.pre_lstm, lstm_states, episode_starts, self.lstm_actor)
         return NavFeatures(conv, lstm_out, new_states)
 
     def action_dist_and_values(self, lstm_out: th.Tensor) -> tuple[Distribution, th.Tensor]:

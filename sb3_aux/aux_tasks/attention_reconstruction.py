@@ -8,7 +8,7 @@ import torch as th
 from torch import nn
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
-from sb3_aux.common.torch_layers import ConvDecoder, masked_mean, pooled_image
+from sb3_aux.common.torch_layers import ConvDecoder, pooled_image
 
 if TYPE_CHECKING:
     from sb3_aux.aux_a2c.policies import NavPolicy
@@ -79,6 +79,6 @@ class AttentionReconstruction(AuxTask):
         reconstructed, autoencoded = self.decoder(th.cat([combined, phi_goal])).chunk(2)
         goal = pooled_image(batch.observations["goal"], self.size) / 255.0
         terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal)
-        mean_terms = AttentionLossTerms(*(masked_mean(term, batch.mask) for term in terms))
+        mean_terms = AttentionLossTerms(*(term.mean() for term in terms))
         loss = mean_terms.reconstruction + mean_terms.autoencoder + self.lambda_m * mean_terms.mask_l1
         return AuxLoss(loss, {name: value.item() for name, value in mean_terms._asdict().items()})

@@ -54,8 +54,8 @@ class AuxTaskContext(NamedTuple):
 class AuxBatch(NamedTuple):
     """n_seq sequences of seq_len rows, flattened batch-first (row index = seq * seq_len + t).
 
-    Rollout batches are sb3-contrib's padded sequences (``mask`` marks real rows); replay
-    sequences are full (``mask`` all ones), run from a zero LSTM state.
+    Rollout batches hold one sequence per environment (the LSTM state carried over from the
+    previous rollout); replay sequences run from a zero LSTM state.
     """
 
     observations: dict[str, th.Tensor]
@@ -67,8 +67,6 @@ class AuxBatch(NamedTuple):
     """(n_seq * seq_len,) reward of each row's action; None for rollout batches."""
     episode_starts: th.Tensor
     """(n_seq * seq_len,) float."""
-    mask: th.Tensor
-    """(n_seq * seq_len,) bool, False on padding."""
     n_seq: int
     seq_len: int
 

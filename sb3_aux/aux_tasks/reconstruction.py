@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
-from sb3_aux.common.torch_layers import ConvDecoder, masked_mean, pooled_image
+from sb3_aux.common.torch_layers import ConvDecoder, pooled_image
 
 if TYPE_CHECKING:
     from sb3_aux.aux_a2c.policies import NavPolicy
@@ -41,6 +41,6 @@ class Reconstruction(AuxTask):
             target = pooled_image(batch.observations[key], self.size)
             if key != "depth":
                 target = target / 255.0
-            errors[key] = masked_mean((predicted - target) ** 2, batch.mask)
+            errors[key] = ((predicted - target) ** 2).mean()
         loss = sum(errors.values())
         return AuxLoss(loss, {key: error.item() for key, error in errors.items()})

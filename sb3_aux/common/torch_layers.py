@@ -75,12 +75,6 @@ def n_step_returns(rewards: th.Tensor, dones: th.Tensor, bootstrap: th.Tensor, g
     return th.stack(returns[::-1], dim=1)
 
 
-def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
-    """Mean of ``values`` (N, *extra) over the rows where ``mask`` (N,) is true, and over extra dims."""
-    mask = mask.bool()
-    return values[mask].mean()
-
-
 def pooled_image(image: th.Tensor, size: int) -> th.Tensor:
     """(N, C, H, W) image or depth -> (N, C, size, size) by area averaging; a regression target."""
     return F.adaptive_avg_pool2d(image.float(), size)
