@@ -1,14 +1,12 @@
 """The issue's learning check: "ours" on a tiny room reaches success rate >= 0.9 within 200k frames.
 
-On a free multi-core CPU this takes a few minutes; on a shared 2-core machine (about 120
-frames/s for "ours" at 48 px) it takes up to half an hour, so it runs only when
-``SB3_AUX_LEARNING_CHECK=1`` is set. Training stops as soon as the success rate of the last
-100 training episodes reaches 0.95; then 200 fresh episodes are evaluated.
+On one CPU thread "ours" trains at about 330 frames/s on this 48 px room and gets there in
+about 130k frames (6-7 minutes); "paac" on the same room stays near 0.2, as plain A2C does.
+Training stops as soon as the success rate of the last 100 training episodes reaches 0.95;
+then 200 fresh episodes are evaluated with the stochastic policy.
 """
 
 from __future__ import annotations
-
-import os
 
 import numpy as np
 import pytest
@@ -48,11 +46,18 @@ def evaluate_success_rate(model: AuxA2C, env_kwargs: dict, n_episodes: int, seed
     return float(np.mean(outcomes[:n_episodes]))
 
 
-@pytest.mark.skipif(os.environ.get("SB3_AUX_LEARNING_CHECK") != "1", reason="long: set SB3_AUX_LEARNING_CHECK=1")
-def test_ours_learns_the_tiny_room(room_dataset) -> None:  # noqa: F811
+@pytest.fixture
+def one_torch_thread():
+    """One thread: the same weights on every run (reductions keep their order)."""
+    threads = th.get_num_threads()
     th.set_num_threads(1)
+    yield
+    th.set_num_threads(threads)
+
+
+def test_ours_learns_the_tiny_room(room_dataset, one_torch_thread) -> None:  # noqa: F811
     env_kwargs = room_env_kwargs(room_dataset)
     model = AuxA2C("NavPolicy", "VisNav-Real-v0", aux_tasks="ours", env_kwargs=env_kwargs, seed=0, device="cpu")
     model.learn(FRAME_BUDGET, callback=StopAtSuccessRate(0.95))
-    assert model.num_timesteps <= FRAME_BUDGET
+    assert model.num_timesteps < FRAME_BUDGET, "did not reach a training success rate of 0.95 in 200k frames"
     assert evaluate_success_rate(model, env_kwargs, n_episodes=200, seed=123) >= 0.9
