@@ -178,3 +178,16 @@ def test_curriculum_moves_and_logs_complexity(room_dataset) -> None:  # noqa: F8
 def test_unknown_task_fails_at_construction(room_dataset) -> None:  # noqa: F811
     with pytest.raises(ValueError, match="registered aux tasks: .*test_user_action_prior"):
         small_learner(room_dataset, {"no_such_task": {"weight": 1.0}})
+
+
+def test_progress_bar_and_tensorboard_log(room_dataset, tmp_path) -> None:  # noqa: F811
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    model = small_learner(room_dataset, "unreal", tensorboard_log=str(tmp_path))
+    model.learn(200, progress_bar=True, log_interval=1)
+    runs = list(tmp_path.iterdir())
+    assert [run.name for run in runs] == ["AuxA2C_1"]
+    events = EventAccumulator(str(runs[0]))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    assert {"aux/pixel_control", "aux/reward_prediction", "aux/value_replay", "aux/total"} <= tags
