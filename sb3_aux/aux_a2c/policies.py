@@ -93,8 +93,8 @@ class NavFeaturesExtractor(BaseFeaturesExtractor):
 
     def encode(self, observations: dict[str, th.Tensor]) -> ConvFeatures:
         """Preprocessed observations (images in [0, 1]) of N samples -> all conv-stage features."""
-        image_conv = self.shared_conv(observations["image"])
-        goal_conv = self.shared_conv(observations["goal"])
+        # One call for both images: the layer is shared, and one larger batch runs faster.
+        image_conv, goal_conv = self.shared_conv(th.cat([observations["image"], observations["goal"]])).chunk(2)
         joint_conv = self.joint_conv(th.cat([image_conv, goal_conv], dim=1))
         pre_lstm = th.cat([self.fc(joint_conv), observations["last_action"], observations["last_reward"]], dim=1)
         return ConvFeatures(image_conv, goal_conv, joint_conv, pre_lstm)
