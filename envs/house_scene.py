@@ -267,8 +267,12 @@ class HouseScene:
         self.close()
 
     def close(self) -> None:
-        with contextlib.suppress(Exception), _quiet_stdout():
-            self.client.disconnect()
+        client, self.client = getattr(self, "client", None), None
+        if client is not None:
+            # Dropping the last reference runs BulletClient's own disconnect, which prints
+            # PyBullet's banner again: let it happen here, with the banner silenced.
+            with contextlib.suppress(Exception), _quiet_stdout():
+                del client
 
 
 @contextlib.contextmanager
