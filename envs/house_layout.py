@@ -526,14 +526,14 @@ def _furnish_room(rng: np.random.Generator, room: Room, furnisher: _Furnisher) -
     bounds = room.bounds
     choices = ROOM_FURNITURE[room.kind]
     area_m2 = room.area * CELL_SIZE**2
-    n_items = int(rng.integers(1, 3)) if room.kind == "corridor" else int(np.clip(area_m2 / 2.5, 3, 9))
+    n_items = int(rng.integers(1, 3)) if room.kind == "corridor" else int(np.clip(area_m2 / 2.0, 3, 10))
     for _ in range(n_items):
         kind = choices[int(rng.integers(len(choices)))]
         build, widths, depths = FURNITURE[kind]
         w, d = rng.uniform(*widths), rng.uniform(*depths)
         builder = _Builder()
         build(rng, builder, w, d)
-        for _attempt in range(8):
+        for _attempt in range(16):
             side = int(rng.integers(4))
             anchor = _wall_anchor(rng, bounds, side, w, gap=0.02)
             if anchor is None:

@@ -269,10 +269,8 @@ class HouseScene:
     def close(self) -> None:
         client, self.client = getattr(self, "client", None), None
         if client is not None:
-            # Dropping the last reference runs BulletClient's own disconnect, which prints
-            # PyBullet's banner again: let it happen here, with the banner silenced.
             with contextlib.suppress(Exception), _quiet_stdout():
-                del client
+                client.disconnect()
 
 
 @contextlib.contextmanager
