@@ -107,3 +107,17 @@ def test_lstm_over_episodes_matches_sb3_contrib_step_by_step() -> None:
     output, final_states = lstm_over_episodes(features, states, starts.flatten(), lstm)
     assert th.allclose(output, expected, atol=1e-6)
     assert all(th.allclose(a, b, atol=1e-6) for a, b in zip(final_states, expected_states))
+
+
+@pytest.mark.parametrize(
+    "space, message",
+    [
+        (spaces.Box(0, 1, (4,)), "needs a Dict observation space"),
+        (spaces.Dict({"image": spaces.Box(0, 255, (3, 84, 84), np.uint8)}), "lacks \\['goal', 'last_action', 'last_reward'\\]"),
+    ],
+)
+def test_wrong_observation_space_fails_clearly(space, message) -> None:
+    from stable_baselines3.common.utils import constant_fn
+
+    with pytest.raises(ValueError, match=message):
+        NavPolicy(space, spaces.Discrete(5), constant_fn(1e-3))

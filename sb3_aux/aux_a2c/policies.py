@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any, NamedTuple
 
+import numpy as np
 import torch as th
 from gymnasium import spaces
 from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
@@ -59,6 +60,22 @@ class NavFeatureShapes(NamedTuple):
     lstm: int
 
 
+def check_navigation_space(observation_space: spaces.Space) -> None:
+    """Fail clearly unless the space is a navigation Dict space (docs/ENVIRONMENTS.md)."""
+    fix = "use an sb3-aux environment (VisNav-House-v0, VisNav-Real-v0) or one with the same observation space"
+    if not isinstance(observation_space, spaces.Dict):
+        raise ValueError(f"NavPolicy needs a Dict observation space with {POLICY_INPUT_KEYS}, got {observation_space}: {fix}.")
+    missing = [key for key in POLICY_INPUT_KEYS if key not in observation_space.spaces]
+    if missing:
+        raise ValueError(f"NavPolicy's observation space lacks {missing} (it has {list(observation_space.spaces)}): {fix}.")
+    image, goal = observation_space["image"], observation_space["goal"]
+    if image.shape != goal.shape or len(image.shape) != 3 or image.dtype != np.uint8:
+        raise ValueError(
+            f"NavPolicy needs 'image' and 'goal' of one (3, H, W) uint8 shape, got {image.shape} {image.dtype} "
+            f"and {goal.shape} {goal.dtype}: {fix}."
+        )
+
+
 class NavFeaturesExtractor(BaseFeaturesExtractor):
     """Conv trunk with the first layer shared by observation and goal (A2C-VN's sizes by default).
 
@@ -76,6 +93,7 @@ class NavFeaturesExtractor(BaseFeaturesExtractor):
         conv_channels: int = 32,
         fc_dim: int = 512,
     ):
+        check_navigation_space(observation_space)
         image_shape = observation_space["image"].shape
         n_actions = observation_space["last_action"].shape[0]
         super().__init__(observation_space, features_dim=fc_dim + n_actions + 1)
