@@ -56,7 +56,7 @@ class HouseNavEnv(LatticeNavEnv):
     :param episodes_per_house: episodes before the next house is drawn (DMHouse: 50).
     :param resolution: image side in pixels (default 84).
     :param complexity: curriculum bound in [0, 1] on the start-to-goal shortest path.
-    :param renderer: "tiny" (TinyRenderer on the CPU; an EGL option is not available yet).
+    :param renderer: "tiny" (TinyRenderer on the CPU) or "egl" (OpenGL, for machines with a GPU).
     :param render_cache_mb: memory bound of the per-house cache of rendered views.
     :param render_mode: ``None`` or "rgb_array" (observation | goal | top-down map).
     """

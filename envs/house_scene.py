@@ -11,6 +11,7 @@ import contextlib
 import ctypes
 import os
 import sys
+import tempfile
 
 import numpy as np
 
@@ -20,8 +21,7 @@ from sb3_aux.envs.house_layout import DOOR_HEIGHT, WALL_HEIGHT, HouseLayout, Mat
 CAMERA_HEIGHT = 1.0
 FIELD_OF_VIEW = 90.0
 NEAR, FAR = 0.05, 20.0
-RENDERERS = ("tiny",)
-"""EGL is not offered yet: its plugin cannot draw meshes given as vertex arrays."""
+RENDERERS = ("tiny", "egl")
 _CYLINDER_SIDES = 10
 
 
@@ -202,11 +202,22 @@ def house_mesh(layout: HouseLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray,
     return mesh.arrays()
 
 
+def write_obj(path: str, vertices: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray) -> None:
+    """Wavefront OBJ of a mesh whose vertex k has position, normal and uv k."""
+    corners = indices.reshape(-1, 3) + 1  # OBJ counts from 1
+    with open(path, "w") as obj:
+        np.savetxt(obj, vertices, fmt="v %.4f %.4f %.4f")
+        np.savetxt(obj, uvs, fmt="vt %.5f %.5f")
+        np.savetxt(obj, normals, fmt="vn %.4f %.4f %.4f")
+        np.savetxt(obj, np.repeat(corners, 3, axis=1), fmt="f %d/%d/%d %d/%d/%d %d/%d/%d")
+
+
 class HouseScene:
     """One PyBullet client showing one house at a time, with a first-person camera.
 
     :param resolution: image side in pixels.
-    :param renderer: "tiny" (PyBullet's TinyRenderer, on the CPU).
+    :param renderer: "tiny" (PyBullet's TinyRenderer, on the CPU) or "egl" (OpenGL through
+        PyBullet's EGL plugin: fast on a GPU machine, slow on a CPU-only one).
     """
 
     def __init__(self, resolution: int, renderer: str = "tiny"):
@@ -220,11 +231,38 @@ class HouseScene:
             self.client = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
         self._p = pybullet
         self.resolution = resolution
+        self.renderer = renderer
         self.renderer_flag = pybullet.ER_TINY_RENDERER
+        if renderer == "egl":
+            self._load_egl()
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
         self._atlas_path = textures.atlas_path()
         self.projection = self.client.computeProjectionMatrixFOV(FIELD_OF_VIEW, 1.0, NEAR, FAR)
         self.layout: HouseLayout | None = None
+
+    def _load_egl(self) -> None:
+        import importlib.util
+
+        plugin = importlib.util.find_spec("eglRenderer")
+        with _quiet_stdout():  # the plugin reports the GL driver it found
+            loaded = -1 if plugin is None else self.client.loadPlugin(plugin.origin, "_eglRendererPlugin")
+        if loaded < 0:
+            raise RuntimeError("renderer='egl' could not load PyBullet's EGL plugin (no EGL driver?); use renderer='tiny'.")
+        self.renderer_flag = self._p.ER_BULLET_HARDWARE_OPENGL
+
+    def _mesh_shape(self, layout: HouseLayout) -> int:
+        """The house's visual shape. EGL's plugin only draws meshes loaded from files, so for it
+        the mesh goes through a temporary OBJ file; TinyRenderer takes the arrays directly."""
+        vertices, normals, uvs, indices = house_mesh(layout)
+        if self.renderer == "tiny":
+            return self.client.createVisualShape(
+                self._p.GEOM_MESH, vertices=vertices.tolist(), indices=indices.tolist(), uvs=uvs.tolist(),
+                normals=normals.tolist(),
+            )
+        with tempfile.TemporaryDirectory() as folder:
+            path = os.path.join(folder, f"house_{layout.seed}.obj")
+            write_obj(path, vertices, normals, uvs, indices)
+            return self.client.createVisualShape(self._p.GEOM_MESH, fileName=path)
 
     def show(self, layout: HouseLayout) -> None:
         """Replace the scene by ``layout``'s house."""
@@ -233,12 +271,7 @@ class HouseScene:
         with _quiet_stdout():  # the reset prints PyBullet's banner again
             client.resetSimulation()
         texture = client.loadTexture(self._atlas_path)
-        vertices, normals, uvs, indices = house_mesh(layout)
-        shape = client.createVisualShape(
-            self._p.GEOM_MESH, vertices=vertices.tolist(), indices=indices.tolist(), uvs=uvs.tolist(),
-            normals=normals.tolist(),
-        )
-        body = client.createMultiBody(baseVisualShapeIndex=shape)
+        body = client.createMultiBody(baseVisualShapeIndex=self._mesh_shape(layout))
         client.changeVisualShape(body, -1, textureUniqueId=texture, rgbaColor=[1, 1, 1, 1])
         for item in layout.items:
             if item.mesh is not None:

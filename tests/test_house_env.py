@@ -259,3 +259,16 @@ def test_cli_house_show_writes_a_map(tmp_path, capsys):
     picture = cv2.imread(str(out))
     assert picture is not None and picture.shape[0] > 100 and picture.shape[1] > 100
     assert "house 4" in capsys.readouterr().out
+
+
+def test_egl_renderer_shows_the_same_house():
+    tiny, egl = HouseNavEnv(house_seed=3), HouseNavEnv(house_seed=3, renderer="egl")
+    try:
+        for state in (0, 40, 400):
+            (rgb_tiny, depth_tiny), (rgb_egl, depth_egl) = tiny._view(state), egl._view(state)
+            # Lighting and texture filtering differ between the two renderers; geometry does not.
+            assert np.abs(depth_tiny - depth_egl).mean() < 0.1
+            assert np.corrcoef(rgb_tiny.ravel(), rgb_egl.ravel())[0, 1] > 0.5
+    finally:
+        tiny.close()
+        egl.close()
