@@ -1,7 +1,9 @@
 """The ``sb3-aux`` command line.
 
 Each command group lives beside the code it drives and adds its own sub-commands through an
-``add_commands(subparsers)`` function; the parser stores the handler as ``args.handler``.
+``add_commands(subparsers)`` function; the parser stores the handler as ``args.handler``. A
+command that forwards flags it does not know to another program (``train``, ``enjoy``: rl-zoo3)
+sets ``passes_extra_args=True`` and gets them as ``args.extra_args``.
 """
 
 from __future__ import annotations
@@ -11,7 +13,12 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMAND_MODULES = ("sb3_aux.envs.house_cli", "sb3_aux.envs.dataset_cli")
+COMMAND_MODULES = (
+    "sb3_aux.envs.house_cli",
+    "sb3_aux.envs.dataset_cli",
+    "sb3_aux.evaluation_cli",
+    "sb3_aux.zoo_cli",
+)
 """Modules that add sub-commands (imported lazily: each pulls in its own dependencies)."""
 
 
@@ -24,7 +31,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args, extra_args = parser.parse_known_args(argv)
+    if extra_args and not getattr(args, "passes_extra_args", False):
+        parser.error(f"unrecognized arguments: {' '.join(extra_args)}")
+    args.extra_args = extra_args
     try:
         return int(args.handler(args) or 0)
     except (ValueError, FileNotFoundError) as error:

@@ -1,0 +1,118 @@
+"""``sb3-aux evaluate``: the paper's metrics of a saved model or a reference agent, as a table, CSV and JSON."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
+from sb3_aux.evaluation import NavigationMetrics, Predictor, evaluate_navigation, format_metrics_table
+
+REFERENCE_AGENTS = {"shortest_path": "Shortest path", "random": "Random"}
+"""``--agent`` choices -> their row names in the table (paper Table 3)."""
+
+
+def add_commands(subparsers: argparse._SubParsersAction) -> None:
+    evaluate = subparsers.add_parser(
+        "evaluate", help="SR, MT, MS, GD and SPL of a saved model or a reference agent on a fixed task list"
+    )
+    evaluate.add_argument("--env", required=True, help="environment id, e.g. VisNav-Real-v0")
+    source = evaluate.add_mutually_exclusive_group(required=True)
+    source.add_argument("--model", help="saved model (.zip), e.g. logs/aux_a2c/VisNav-Real-v0_1/VisNav-Real-v0.zip")
+    source.add_argument("--agent", choices=sorted(REFERENCE_AGENTS), help="a reference agent instead of a model")
+    evaluate.add_argument("--algo", default="aux_a2c", help="algorithm of --model: aux_a2c (default) or an rl-zoo3 --algo name")
+    evaluate.add_argument("--references", action="store_true", help="add the shortest-path and random rows to the table")
+    evaluate.add_argument("-n", "--n-episodes", type=int, default=1000, help="episodes (default 1000, as the paper)")
+    evaluate.add_argument("--seed", type=int, default=0, help="episode k resets with seed + k (default 0)")
+    evaluate.add_argument("--deterministic", action="store_true", help="greedy actions (default: sample, as A2C-VN)")
+    evaluate.add_argument("--env-kwargs", default="{}", help='environment keywords as JSON, e.g. \'{"dataset_path": "room.hdf5"}\'')
+    evaluate.add_argument("--device", default="cpu", help="torch device of the model (default cpu)")
+    evaluate.add_argument("--out", help="write PREFIX.csv (one row per episode) and PREFIX.json (the metrics)")
+    evaluate.set_defaults(handler=run_evaluate)
+
+
+def parse_env_kwargs(text: str) -> dict[str, Any]:
+    """``--env-kwargs`` JSON -> a dict, or a ValueError that shows the expected form."""
+    try:
+        env_kwargs = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"--env-kwargs is not valid JSON ({error}); e.g. '{{\"dataset_path\": \"room.hdf5\"}}'") from None
+    if not isinstance(env_kwargs, dict):
+        raise ValueError(f"--env-kwargs must be a JSON object, got {text!r}; e.g. '{{\"resolution\": 48}}'")
+    return env_kwargs
+
+
+def load_model(path: str, algo: str, device: str) -> Predictor:
+    """A saved model of ``algo`` (``aux_a2c`` or any algorithm in rl-zoo3's ``ALGOS``)."""
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"--model {path}: no such file (rl-zoo3 saves logs/<algo>/<env>_<id>/<env>.zip)")
+    if algo == "aux_a2c":
+        from sb3_aux.aux_a2c import AuxA2C
+
+        return AuxA2C.load(path, device=device)
+    from rl_zoo3 import ALGOS
+
+    import sb3_aux.zoo  # noqa: F401  (aux_a2c joins ALGOS)
+
+    if algo not in ALGOS:
+        raise ValueError(f"--algo {algo!r} is not an rl-zoo3 algorithm; choose one of: {', '.join(sorted(ALGOS))}")
+    return ALGOS[algo].load(path, device=device)
+
+
+def _reference_agent(name: str, env: gym.Env, seed: int) -> Predictor:
+    return ShortestPathAgent(env) if name == "shortest_path" else RandomAgent(seed)
+
+
+def _json_number(value: float) -> float | None:
+    return None if isinstance(value, float) and math.isnan(value) else value  # JSON has no NaN
+
+
+def write_results(prefix: str, rows: dict[str, NavigationMetrics], settings: dict[str, Any]) -> list[Path]:
+    """``PREFIX.csv``: one line per episode and row; ``PREFIX.json``: the settings and every row's metrics."""
+    csv_path, json_path = Path(f"{prefix}.csv"), Path(f"{prefix}.json")
+    csv_path.parent.mkdir(parents=True, exist_ok=True)
+    episode_rows = [{"name": name, **row} for name, metrics in rows.items() for row in metrics.episode_rows()]
+    with csv_path.open("w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=list(episode_rows[0]))
+        writer.writeheader()
+        writer.writerows(episode_rows)
+    summaries = {name: {k: _json_number(v) for k, v in m.summary().items()} for name, m in rows.items()}
+    json_path.write_text(json.dumps({**settings, "metrics": summaries}, indent=2) + "\n")
+    return [csv_path, json_path]
+
+
+def run_evaluate(args: argparse.Namespace) -> int:
+    import sb3_aux  # noqa: F401  (registers the env ids)
+
+    if args.n_episodes < 1:
+        raise ValueError(f"-n must be at least 1, got {args.n_episodes}")
+    env_kwargs = parse_env_kwargs(args.env_kwargs)
+    if args.env not in gym.registry:
+        raise ValueError(f"unknown environment id {args.env!r}; sb3-aux registers VisNav-House-v0 and VisNav-Real-v0")
+    model = load_model(args.model, args.algo, args.device) if args.model else None  # before a slow env build
+    env = gym.make(args.env, **env_kwargs)
+    if model is not None:
+        sources = {Path(args.model).stem: model}
+    else:
+        sources = {REFERENCE_AGENTS[args.agent]: _reference_agent(args.agent, env, args.seed)}
+    if args.references:
+        for name, title in REFERENCE_AGENTS.items():
+            sources.setdefault(title, _reference_agent(name, env, args.seed))
+    rows = {
+        name: evaluate_navigation(source, env, n_episodes=args.n_episodes, seed=args.seed, deterministic=args.deterministic)
+        for name, source in sources.items()
+    }
+    env.close()
+    print(format_metrics_table(rows))
+    if args.out:
+        settings = {"env": args.env, "env_kwargs": env_kwargs, "model": args.model, "agent": args.agent,
+                    "n_episodes": args.n_episodes, "seed": args.seed, "deterministic": args.deterministic}
+        for path in write_results(args.out, rows, settings):
+            print(f"wrote {path}")
+    return 0

@@ -1,0 +1,98 @@
+"""rl-zoo3 integration: importing this module makes ``--algo aux_a2c`` work in rl-zoo3.
+
+rl-zoo3 looks algorithms up in one plain dict, ``rl_zoo3.ALGOS`` (the same object that
+``rl_zoo3.train``, ``rl_zoo3.enjoy`` and ``rl_zoo3.exp_manager`` import), and samplers for
+``-optimize`` in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` / ``HYPERPARAMS_CONVERTER``.
+This module adds ``aux_a2c`` to all three, which is the pattern rl-zoo3 documents for external
+algorithms::
+
+    import sb3_aux.zoo  # noqa: F401
+    import rl_zoo3.train
+
+    rl_zoo3.train.train()   # python my_train.py --algo aux_a2c --env VisNav-Real-v0 -conf zoo_configs/ours.yml
+
+Hyperparameter files, one per method, live in ``zoo_configs/`` (:func:`method_config_path`).
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+from pathlib import Path
+from typing import Any
+
+import optuna
+import rl_zoo3
+from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
+
+import sb3_aux  # noqa: F401  (registers the env ids for rl-zoo3's registry check)
+from sb3_aux.aux_a2c import AuxA2C
+from sb3_aux.aux_tasks import AUX_TASK_PRESETS
+
+ALGO_NAME = "aux_a2c"
+"""The ``--algo`` name of :class:`~sb3_aux.aux_a2c.AuxA2C` in rl-zoo3."""
+
+ZOO_CONFIG_DIR = Path(str(importlib.resources.files("sb3_aux.zoo_configs")))
+"""The rl-zoo3 hyperparameter files (``<method>.yml``): the repository's ``zoo_configs/``,
+installed as package data."""
+
+METHODS = tuple(AUX_TASK_PRESETS)
+"""Methods with a hyperparameter file: the paper's configurations (aux-task presets)."""
+
+TUNED_AUX_TASKS = "ours"
+"""The preset whose task weights ``-optimize`` samples (the paper's full method)."""
+
+
+def method_config_path(method: str) -> Path:
+    """``zoo_configs/<method>.yml``.
+
+    :raises ValueError: for an unknown method or a missing file
+    """
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; methods: {', '.join(METHODS)}")
+    path = ZOO_CONFIG_DIR / f"{method}.yml"
+    if not path.is_file():
+        raise ValueError(f"hyperparameter file {path} not found; pass your own with -conf FILE")
+    return path
+
+
+def sample_aux_a2c_params(trial: optuna.Trial, n_actions: int, n_envs: int, additional_args: dict) -> dict[str, Any]:
+    """rl-zoo3 sampler for ``aux_a2c``: learning rate, entropy, rollout length and every aux weight.
+
+    The weights of :data:`TUNED_AUX_TASKS` are sampled log-uniformly within a factor of 10 of
+    Table 1's value (they span 0.01 to 1, so a common absolute range would starve the small ones).
+    The returned keyword arguments replace the YAML entry's, ``aux_tasks`` included.
+    """
+    params = {
+        "learning_rate": trial.suggest_float("learning_rate", 1e-4, 2e-3, log=True),
+        "ent_coef": trial.suggest_float("ent_coef", 1e-4, 1e-2, log=True),
+        "n_steps": trial.suggest_categorical("n_steps", [10, 20, 40]),
+    }
+    for task, options in AUX_TASK_PRESETS[TUNED_AUX_TASKS].items():
+        weight = options.get("weight", 1.0)
+        params[f"weight_{task}"] = trial.suggest_float(f"weight_{task}", weight / 10, weight * 10, log=True)
+    return convert_aux_a2c_params(params)
+
+
+def convert_aux_a2c_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
+    """Optuna trial parameters (flat ``weight_<task>`` floats) -> ``AuxA2C`` keyword arguments.
+
+    rl-zoo3 calls it on a stored trial's parameters for ``--trial-id`` and for the best trial's
+    reported hyperparameters.
+    """
+    hyperparams = {key: value for key, value in sampled_params.items() if not key.startswith("weight_")}
+    aux_tasks = {}
+    for task, options in AUX_TASK_PRESETS[TUNED_AUX_TASKS].items():
+        weight = sampled_params.get(f"weight_{task}", options.get("weight", 1.0))
+        aux_tasks[task] = {**options, "weight": weight}
+    hyperparams["aux_tasks"] = aux_tasks
+    return hyperparams
+
+
+def register_aux_a2c() -> None:
+    """Put ``aux_a2c`` into rl-zoo3's algorithm table and optimizer samplers (idempotent)."""
+    rl_zoo3.ALGOS[ALGO_NAME] = AuxA2C
+    HYPERPARAMS_SAMPLER[ALGO_NAME] = sample_aux_a2c_params
+    HYPERPARAMS_CONVERTER[ALGO_NAME] = convert_aux_a2c_params
+
+
+register_aux_a2c()

@@ -1,0 +1,84 @@
+"""``sb3-aux train | enjoy``: rl-zoo3's own ``train`` / ``enjoy`` with ``aux_a2c`` and the sb3-aux env ids.
+
+Every flag other than ``--method`` goes to rl-zoo3 unchanged (``-n``, ``-f``, ``--seed``,
+``--vec-env subproc``, ``-tb``, ``-params``, ``--eval-freq``, ``-optimize``, ``--storage`` ...);
+see ``python -m rl_zoo3.train -h`` and ``python -m rl_zoo3.enjoy -h``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+TRAIN_CONFIG_FLAGS = ("-conf", "--conf-file")
+"""rl-zoo3's flag for a hyperparameter file (``--method`` picks one from ``zoo_configs/``)."""
+
+
+def add_commands(subparsers: argparse._SubParsersAction) -> None:
+    train = subparsers.add_parser(
+        "train",
+        help="rl-zoo3 train with --algo aux_a2c and zoo_configs/<method>.yml; other flags go to rl-zoo3",
+        description=__doc__,
+        allow_abbrev=False,  # an abbreviation must never swallow an rl-zoo3 flag
+    )
+    # No choices here: listing them would import torch for every sb3-aux command;
+    # method_config_path names the valid ones.
+    train.add_argument("--method", help="paac, unreal, a2c_vn, ours (the default), ours_no_att or ours_no_att_dyn: "
+                       "hyperparameters from zoo_configs/<method>.yml (or give rl-zoo3's -conf FILE)")
+    train.set_defaults(handler=run_train, passes_extra_args=True)
+
+    enjoy = subparsers.add_parser(
+        "enjoy",
+        help="rl-zoo3 enjoy with --algo aux_a2c and -f logs (train's default); other flags go to rl-zoo3",
+        description=__doc__,
+        allow_abbrev=False,
+    )
+    enjoy.set_defaults(handler=run_enjoy, passes_extra_args=True)
+
+
+def _has_flag(argv: Sequence[str], flags: Sequence[str]) -> bool:
+    return any(arg in flags or any(arg.startswith(f"{flag}=") for flag in flags) for arg in argv)
+
+
+def call_rl_zoo(entry_point: Callable[[], None], program: str, argv: Sequence[str]) -> int:
+    """Run an rl-zoo3 entry point that parses ``sys.argv`` (its ``train()`` / ``enjoy()`` take none)."""
+    saved_argv = sys.argv
+    sys.argv = [program, *argv]
+    try:
+        entry_point()
+    finally:
+        sys.argv = saved_argv
+    return 0
+
+
+DEFAULT_METHOD = "ours"
+"""The paper's full method, trained when neither --method nor -conf is given."""
+
+
+def train_argv(method: str | None, extra_args: Sequence[str]) -> list[str]:
+    """rl-zoo3 ``train`` arguments: ``--algo aux_a2c``, the method's file, then the user's flags
+    (later flags win in argparse, so a user's own ``--algo`` still applies)."""
+    from sb3_aux.zoo import ALGO_NAME, method_config_path
+
+    argv = ["--algo", ALGO_NAME]
+    if _has_flag(extra_args, TRAIN_CONFIG_FLAGS):
+        if method is not None:
+            raise ValueError("give either --method or -conf FILE, not both")
+    else:
+        argv += ["--conf-file", str(method_config_path(method or DEFAULT_METHOD))]
+    return [*argv, *extra_args]
+
+
+def run_train(args: argparse.Namespace) -> int:
+    from rl_zoo3.train import train
+
+    return call_rl_zoo(train, "sb3-aux train", train_argv(args.method, args.extra_args))
+
+
+def run_enjoy(args: argparse.Namespace) -> int:
+    from rl_zoo3.enjoy import enjoy
+
+    from sb3_aux.zoo import ALGO_NAME
+
+    return call_rl_zoo(enjoy, "sb3-aux enjoy", ["--algo", ALGO_NAME, "-f", "logs", *args.extra_args])

@@ -1,0 +1,163 @@
+"""rl-zoo3 integration: the hyperparameter files, aux_a2c in rl-zoo3, ``sb3-aux train|enjoy|evaluate``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import optuna
+import pytest
+import rl_zoo3
+import rl_zoo3.enjoy
+import rl_zoo3.exp_manager
+import rl_zoo3.train
+import yaml
+from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
+from optuna.storages import JournalStorage
+from optuna.storages.journal import JournalFileBackend
+from optuna.trial import TrialState
+from rl_zoo3.exp_manager import ExperimentManager
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
+from sb3_aux.aux_tasks import AUX_TASK_PRESETS, resolve_aux_tasks
+from sb3_aux.cli import main
+from sb3_aux.common.callbacks import CurriculumCallback
+from sb3_aux.zoo import ALGO_NAME, METHODS, ZOO_CONFIG_DIR, convert_aux_a2c_params, method_config_path
+
+ENV_IDS = ("VisNav-House-v0", "VisNav-Real-v0")
+TABLE1 = {"n_envs": 16, "n_steps": 20, "gamma": 0.99, "learning_rate": 7e-4, "learning_rate_decay_frames": 4e7,
+          "ent_coef": 0.001, "vf_coef": 0.5, "max_grad_norm": 0.5, "replay_buffer_size": 2000}
+TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4"]
+
+
+def zoo_env_kwargs(dataset: Path) -> list[str]:
+    """``--env-kwargs`` in rl-zoo3's ``key:python-expression`` form."""
+    return [f"{key}:{value!r}" for key, value in room_env_kwargs(dataset).items()]
+
+
+def test_one_file_per_method_with_table1_values():
+    assert sorted(path.stem for path in ZOO_CONFIG_DIR.glob("*.yml")) == sorted(METHODS) == sorted(AUX_TASK_PRESETS)
+    for method in METHODS:
+        entries = yaml.safe_load(method_config_path(method).read_text())
+        assert set(entries) == set(ENV_IDS)
+        for env_id, entry in entries.items():
+            assert entry["aux_tasks"] == method and entry["policy"] == "NavPolicy"
+            assert {key: entry[key] for key in TABLE1} == TABLE1
+            assert entry["n_timesteps"] == PAPER_TRAINING_FRAMES[env_id]
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+@pytest.mark.parametrize("method", METHODS)
+def test_every_entry_builds_its_model_through_rl_zoo3(method, env_id, room_dataset, tmp_path):  # noqa: F811
+    env_kwargs = room_env_kwargs(room_dataset) if env_id == "VisNav-Real-v0" else {"house_seed": 0, "resolution": 48}
+    manager = ExperimentManager(
+        argparse.Namespace(), ALGO_NAME, env_id, str(tmp_path), hyperparams={"n_envs": 1}, env_kwargs=env_kwargs,
+        eval_freq=-1, verbose=0, config=str(method_config_path(method)),
+    )
+    model, _ = manager.setup_experiment()
+    assert isinstance(model, AuxA2C)
+    assert model.aux_task_config == resolve_aux_tasks(method)
+    assert (model.n_steps, model.gamma, model.ent_coef, model.vf_coef) == (20, 0.99, 0.001, 0.5)
+    assert model.lr_schedule(1.0) == pytest.approx(7e-4)
+    curricula = [callback for callback in manager.callbacks if isinstance(callback, CurriculumCallback)]
+    assert [(c.start, c.end) for c in curricula] == ([(0.3, 1.0)] if env_id == "VisNav-Real-v0" else [])
+    model.env.close()
+
+
+def test_aux_a2c_is_in_every_rl_zoo3_lookup():
+    # rl_zoo3.train / enjoy / exp_manager all read the one dict, so a user's script that imports
+    # sb3_aux.zoo can call rl_zoo3.train.train() with --algo aux_a2c.
+    for module in (rl_zoo3, rl_zoo3.train, rl_zoo3.enjoy, rl_zoo3.exp_manager):
+        assert module.ALGOS[ALGO_NAME] is AuxA2C
+
+
+def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noqa: F811
+    logs, tensorboard = tmp_path / "logs", tmp_path / "tb"
+    assert main([
+        "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "40", "-f", str(logs), "--seed", "1",
+        "--eval-freq", "-1", "--log-interval", "1", "-tb", str(tensorboard), "-params", *TINY_LEARNER,
+        "--env-kwargs", *zoo_env_kwargs(room_dataset),
+    ]) == 0
+    run = logs / "aux_a2c" / "VisNav-Real-v0_1"  # rl-zoo3's -f layout
+    assert {p.name for p in run.iterdir()} == {"0.monitor.csv", "1.monitor.csv", "VisNav-Real-v0", "VisNav-Real-v0.zip"}
+    # rl-zoo3 dumps these as OrderedDicts; its own get_saved_hyperparams reads them with the unsafe loader.
+    saved_args = yaml.unsafe_load((run / "VisNav-Real-v0" / "args.yml").read_text())
+    assert saved_args["algo"] == ALGO_NAME and saved_args["conf_file"] == str(method_config_path("ours"))
+    saved_config = yaml.unsafe_load((run / "VisNav-Real-v0" / "config.yml").read_text())
+    assert saved_config["aux_tasks"] == "ours" and saved_config["n_envs"] == 2
+    model = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
+    assert model.num_timesteps == 40 and model.n_envs == 2 and model.aux_task_config == resolve_aux_tasks("ours")
+    # The YAML's curriculum callback ran: it logged the complexity, rising from 0.3.
+    (events,) = (tensorboard / "VisNav-Real-v0").glob("AuxA2C_1")
+    accumulator = EventAccumulator(str(events))
+    accumulator.Reload()
+    complexities = [event.value for event in accumulator.Scalars("curriculum/complexity")]
+    assert complexities[0] == pytest.approx(0.3) and complexities[-1] > 0.3
+
+    out = tmp_path / "eval" / "ours"
+    capsys.readouterr()
+    assert main([
+        "evaluate", "--env", "VisNav-Real-v0", "--model", str(run / "VisNav-Real-v0.zip"), "-n", "3", "--references",
+        "--env-kwargs", json.dumps({**room_env_kwargs(room_dataset), "max_episode_steps": 20}), "--out", str(out),
+    ]) == 0
+    table = capsys.readouterr().out
+    assert "Shortest path" in table and "Random" in table and "VisNav-Real-v0" in table
+    summary = json.loads(out.with_suffix(".json").read_text())
+    assert set(summary["metrics"]) == {"VisNav-Real-v0", "Shortest path", "Random"}
+    assert summary["metrics"]["Shortest path"]["SR"] == 1.0 and summary["metrics"]["Shortest path"]["SPL"] == 1.0
+    assert len(out.with_suffix(".csv").read_text().splitlines()) == 1 + 3 * 3
+
+    assert main(["enjoy", "--env", "VisNav-Real-v0", "-f", str(logs), "--exp-id", "1", "--no-render", "-n", "5"]) == 0
+    assert f"Loading {run / 'VisNav-Real-v0.zip'}" in capsys.readouterr().out
+
+
+def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys):  # noqa: F811
+    assert main(["train", "--env", "VisNav-Real-v0"]) == 2
+    assert "--method" in capsys.readouterr().err
+    assert main(["train", "--method", "nope", "--env", "VisNav-Real-v0"]) == 2
+    assert "methods: paac" in capsys.readouterr().err
+    assert main(["train", "--method", "ours", "-conf", "mine.yml"]) == 2
+    assert "not both" in capsys.readouterr().err
+    assert main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--env-kwargs", "{bad"]) == 2
+    assert "not valid JSON" in capsys.readouterr().err
+    assert main(["evaluate", "--env", "VisNav-Nope-v0", "--agent", "random"]) == 2
+    assert "VisNav-Real-v0" in capsys.readouterr().err
+    assert main(["evaluate", "--env", "VisNav-Real-v0", "--model", "missing.zip", "--env-kwargs", json.dumps(room_env_kwargs(room_dataset))]) == 2
+    assert "no such file" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--bogus"])
+    assert "unrecognized arguments: --bogus" in capsys.readouterr().err
+
+
+def test_optimize_with_two_workers_sharing_a_journal_storage(room_dataset, tmp_path):  # noqa: F811
+    storage = tmp_path / "study.log"  # rl-zoo3: a .log path is an Optuna JournalStorage file
+    argv = [
+        sys.executable, "-m", "sb3_aux.cli", "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "20",
+        "-f", str(tmp_path / "logs"), "-optimize", "--storage", str(storage), "--study-name", "shared",
+        "--n-trials", "1", "--n-evaluations", "1", "--eval-episodes", "1", "--no-optim-plots", "--sampler", "random",
+        "-params", *TINY_LEARNER, "--env-kwargs", *zoo_env_kwargs(room_dataset), "max_episode_steps:10",
+    ]
+    workers = [subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) for _ in range(2)]
+    outputs = [worker.communicate(timeout=120)[0] for worker in workers]
+    assert [worker.returncode for worker in workers] == [0, 0], outputs
+    study = optuna.load_study(study_name="shared", storage=JournalStorage(JournalFileBackend(str(storage))))
+    assert [trial.state for trial in study.trials] == [TrialState.COMPLETE] * 2  # one trial from each worker
+    for trial in study.trials:
+        hyperparams = convert_aux_a2c_params(trial.params)
+        assert set(hyperparams["aux_tasks"]) == set(AUX_TASK_PRESETS["ours"])
+        assert resolve_aux_tasks(hyperparams["aux_tasks"])  # the sampled weights make a valid config
+        for task, options in AUX_TASK_PRESETS["ours"].items():
+            assert options["weight"] / 10 <= hyperparams["aux_tasks"][task]["weight"] <= options["weight"] * 10
+
+
+def test_train_defaults_to_the_full_method() -> None:
+    from sb3_aux.zoo import method_config_path
+    from sb3_aux.zoo_cli import train_argv
+
+    assert train_argv(None, ["--env", "VisNav-Real-v0"]) == [
+        "--algo", "aux_a2c", "--conf-file", str(method_config_path("ours")), "--env", "VisNav-Real-v0",
+    ]

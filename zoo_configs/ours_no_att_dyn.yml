@@ -1,0 +1,39 @@
+# rl-zoo3 hyperparameters of Ours w/o Att and Dyn: A2C-VN's tasks with Table 1's reconstruction weight 0.01.
+# Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames,
+# RMSprop alpha 0.99 / eps 1e-5 are AuxA2C's defaults); task weights: the `ours_no_att_dyn` preset.
+#   sb3-aux train --method ours_no_att_dyn --env VisNav-Real-v0 -f logs
+# Sim-to-real fine-tuning (paper Table 4): train on VisNav-House-v0, then
+#   sb3-aux train --method ours_no_att_dyn --env VisNav-Real-v0 -i logs/aux_a2c/VisNav-House-v0_1/VisNav-House-v0.zip
+
+VisNav-House-v0:
+  n_timesteps: !!float 8e6
+  policy: NavPolicy
+  aux_tasks: ours_no_att_dyn
+  n_envs: 16
+  n_steps: 20
+  gamma: 0.99
+  learning_rate: !!float 7e-4
+  learning_rate_decay_frames: !!float 4e7
+  ent_coef: 0.001
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  replay_buffer_size: 2000
+
+VisNav-Real-v0:
+  n_timesteps: !!float 1e7
+  policy: NavPolicy
+  aux_tasks: ours_no_att_dyn
+  n_envs: 16
+  n_steps: 20
+  gamma: 0.99
+  learning_rate: !!float 7e-4
+  learning_rate_decay_frames: !!float 4e7
+  ent_coef: 0.001
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  replay_buffer_size: 2000
+  # The paper's curriculum: complexity 0.3 rising to 1.0 over the run.
+  callback:
+    - sb3_aux.common.callbacks.CurriculumCallback:
+        start: 0.3
+        end: 1.0
