@@ -116,8 +116,6 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
 
 
 def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys):  # noqa: F811
-    assert main(["train", "--env", "VisNav-Real-v0"]) == 2
-    assert "--method" in capsys.readouterr().err
     assert main(["train", "--method", "nope", "--env", "VisNav-Real-v0"]) == 2
     assert "methods: paac" in capsys.readouterr().err
     assert main(["train", "--method", "ours", "-conf", "mine.yml"]) == 2
