@@ -256,8 +256,8 @@ class AuxA2C(A2C):
         n_seq, seq_len = sequences.rewards.shape
         observations = {key: th.as_tensor(value, device=self.device).flatten(0, 1) for key, value in sequences.observations.items()}
         episode_starts = th.as_tensor(sequences.episode_starts, device=self.device)
-        # The state is already zero at row 0; resetting it there again would only push
-        # _process_sequence onto its slow per-step path.
+        # The state is already zero at row 0; a reset marked there too would only make
+        # lstm_over_episodes split the sequence into pieces for nothing.
         trunk_starts = episode_starts.clone()
         trunk_starts[:, 0] = 0.0
         features = self.policy.extract_nav_features(observations, self.policy.zero_lstm_states(n_seq), trunk_starts.flatten())
