@@ -12,6 +12,7 @@ copies of one observation and info of the same spaces and keys: DummyVecEnv's ow
 from __future__ import annotations
 
 import argparse
+import copy
 import tempfile
 import time
 from pathlib import Path
@@ -45,7 +46,7 @@ class NullEnv(gym.Env):
         self._observation, self._info = real.reset(seed=0)
 
     def _copies(self):
-        return {key: value.copy() for key, value in self._observation.items()}, dict(self._info)
+        return {key: value.copy() for key, value in self._observation.items()}, copy.copy(self._info)
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)

@@ -28,7 +28,7 @@ import numpy as np
 from sb3_aux.envs.augmentation import Augmenter
 from sb3_aux.envs.dataset_format import load_dataset, open_dataset_file, resolution_groups
 from sb3_aux.envs.house_map import MapFrame, draw_episode
-from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, LatticeGraph
+from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, GoalDistances, LatticeGraph
 from sb3_aux.envs.nav_env import MAX_DEPTH, LatticeNavEnv
 
 MAP_PIXELS_PER_METRE = 80
@@ -49,13 +49,12 @@ class PreparedDataset:
     depths: np.ndarray
     """(N, 1, R, R) float32 metres clipped to MAX_DEPTH, read-only."""
     graph: LatticeGraph
-    slot_images: np.ndarray
-    """(S, K) image indices per lattice state, valid entries first."""
-    slot_counts: np.ndarray
-    """(S,) number of valid entries of each row of ``slot_images``."""
+    slot_images: tuple[tuple[int, ...], ...]
+    """The stored image indices of each lattice state, in stored order (Python ints, since a
+    draw happens on every step and numpy scalar indexing costs microseconds)."""
     goal_states: np.ndarray
     """(G,) states facing an unusable cell or the grid's edge: the goal candidates."""
-    goal_distances: dict[int, np.ndarray]
+    goal_distances: dict[int, GoalDistances]
     """Goal state -> (S,) fewest moves into its success region, computed once per process
     (every env of a process shares them, instead of each repeating the searches)."""
 
@@ -103,8 +102,6 @@ def _prepare(path: str, modified_ns: int, resolution: int) -> PreparedDataset:
     dataset = load_dataset(file_path, group=_group_for(file_path, resolution), with_augmentations=False)
     graph = LatticeGraph(dataset.usable_cells(), origin=dataset.origin, cell_size=dataset.cell_size)
     per_state = dataset.grid[graph.cells[:, 0], graph.cells[:, 1]].reshape(graph.n_states, -1)
-    # Valid entries first, in their stored order, so a draw below the count picks a stored image.
-    per_state = np.take_along_axis(per_state, np.argsort(per_state < 0, axis=1, kind="stable"), axis=1)
     images = _resize_images(dataset.images, resolution)
     states = np.arange(graph.n_states)
     # A state faces an unusable cell or the edge exactly when its forward move is blocked.
@@ -118,10 +115,9 @@ def _prepare(path: str, modified_ns: int, resolution: int) -> PreparedDataset:
         images=_read_only(np.ascontiguousarray(images.transpose(0, 3, 1, 2))),
         depths=_read_only(_depths_in_metres(dataset.depths, dataset.depth_scale, resolution)[:, None]),
         graph=graph,
-        slot_images=_read_only(per_state),
-        slot_counts=_read_only((per_state >= 0).sum(axis=1)),
+        slot_images=tuple(tuple(index for index in row if index >= 0) for row in per_state.tolist()),
         goal_states=_read_only(goal_states),
-        goal_distances={int(g): _read_only(graph.distances_to(graph.success_states(g))) for g in goal_states},
+        goal_distances={int(g): GoalDistances(graph.distances_to(graph.success_states(g))) for g in goal_states},
     )
 
 
@@ -190,13 +186,13 @@ class DatasetNavEnv(LatticeNavEnv):
     def _begin_episode(self, reseeded: bool) -> None:
         """The world never changes: graph and goal candidates are set once in ``__init__``."""
 
-    def distances_to_goal(self, goal_state: int) -> np.ndarray:
+    def goal_distances(self, goal_state: int) -> GoalDistances:
         shared = self._data.goal_distances.get(goal_state)
-        return super().distances_to_goal(goal_state) if shared is None else shared
+        return super().goal_distances(goal_state) if shared is None else shared
 
     def _draw_image_index(self, state: int) -> int:
-        count = self._data.slot_counts[state]
-        return int(self._data.slot_images[state, int(self.np_random.random() * count)])
+        stored = self._data.slot_images[state]
+        return stored[int(self.np_random.random() * len(stored))]
 
     def _view_of_image(self, index: int) -> tuple[np.ndarray, np.ndarray]:
         """(3, R, R) uint8 and (1, R, R) float32 metres of stored image ``index``, augmented if asked."""

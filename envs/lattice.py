@@ -128,6 +128,32 @@ class LatticeGraph:
         return dist
 
 
+class GoalDistances:
+    """Fewest moves from every state into one goal's success region, with starts grouped by them.
+
+    Built once per goal: a reset then draws a start under the curriculum bound with one index
+    instead of masking all states (resets are a fifth of the steps under a random policy).
+
+    :param moves: (S,) fewest moves into the success region (0 inside it, -1 unreachable).
+    """
+
+    def __init__(self, moves: np.ndarray):
+        moves.flags.writeable = False
+        self.moves = moves
+        self.farthest = int(moves.max())
+        order = np.argsort(moves, kind="stable")
+        self._starts = order[moves[order] >= 1].tolist()
+        # _within[k]: how many starts lie at most k moves away (entries 0..farthest).
+        self._within = np.searchsorted(moves[order][moves[order] >= 1], np.arange(self.farthest + 1), side="right").tolist()
+
+    def start_state(self, bound: int, uniform: float) -> int:
+        """The start at ``uniform`` in [0, 1) among those at most ``bound`` (>= 1) moves away."""
+        count = self._within[min(bound, self.farthest)]
+        if count == 0:
+            raise RuntimeError("This world has no start state outside the goal's success region.")
+        return self._starts[int(uniform * count)]
+
+
 def largest_component(usable: np.ndarray) -> np.ndarray:
     """(X, Y) bool mask of the largest 4-connected group of usable cells."""
     n_labels, labels = cv2.connectedComponents(np.asarray(usable, dtype=np.uint8), connectivity=4)

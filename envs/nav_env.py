@@ -7,6 +7,8 @@ curriculum, moves, reward, observations and ``info``. See docs/ENVIRONMENTS.md.
 
 from __future__ import annotations
 
+import copy
+import math
 from typing import Any
 
 import cv2
@@ -14,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from sb3_aux.envs.lattice import FORWARD, BACKWARD, N_ACTIONS, TERMINATE, LatticeGraph
+from sb3_aux.envs.lattice import FORWARD, BACKWARD, N_ACTIONS, TERMINATE, GoalDistances, LatticeGraph, Pose
 
 MIN_RESOLUTION = 36
 """Smallest image side the policy's convolutions accept (8x8 stride 4, then 4x4 stride 2)."""
@@ -66,6 +68,23 @@ _NO_ACTION = _read_only(np.zeros(N_ACTIONS, dtype=np.float32))
 _ONE_HOT_ACTIONS = [_read_only(np.eye(N_ACTIONS, dtype=np.float32)[a]) for a in range(N_ACTIONS)]
 
 
+_IMMUTABLE_INFO_TYPES = frozenset({bool, int, float, str, type(None), Pose})
+
+
+class StepInfo(dict):
+    """The ``info`` dict of every step: a plain dict whose deep copy skips immutable values.
+
+    SB3's DummyVecEnv deep-copies all infos on every step; the generic copy of this dict's ten
+    entries cost more than the environment's whole step. Values a wrapper adds (SB3's
+    ``terminal_observation``, Monitor's ``episode``) are still deep-copied.
+    """
+
+    def __deepcopy__(self, memo: dict) -> StepInfo:
+        return StepInfo(
+            {key: value if type(value) in _IMMUTABLE_INFO_TYPES else copy.deepcopy(value, memo) for key, value in self.items()}
+        )
+
+
 class LatticeNavEnv(gym.Env):
     """Target-driven navigation on a 0.2 m lattice with 4 headings (docs/ENVIRONMENTS.md).
 
@@ -91,7 +110,7 @@ class LatticeNavEnv(gym.Env):
         self.render_mode = render_mode
         self.observation_space = navigation_observation_space(self.resolution)
         self.action_space = spaces.Discrete(N_ACTIONS)
-        self._distance_cache: dict[int, np.ndarray] = {}
+        self._distance_cache: dict[int, GoalDistances] = {}
         self._distance_graph: LatticeGraph | None = None
         self.trajectory: list[int] = []
 
@@ -122,16 +141,20 @@ class LatticeNavEnv(gym.Env):
 
     def distances_to_goal(self, goal_state: int) -> np.ndarray:
         """(S,) fewest moves from each state into the success region of ``goal_state`` (-1: unreachable)."""
+        return self.goal_distances(goal_state).moves
+
+    def goal_distances(self, goal_state: int) -> GoalDistances:
+        """The moves table of ``goal_state`` in the current world, cached for the most recent goals."""
         if self._distance_graph is not self.graph:
             self._distance_cache.clear()
             self._distance_graph = self.graph
-        dist = self._distance_cache.pop(goal_state, None)
-        if dist is None:
-            dist = self.graph.distances_to(self.graph.success_states(goal_state))
+        table = self._distance_cache.pop(goal_state, None)
+        if table is None:
+            table = GoalDistances(self.graph.distances_to(self.graph.success_states(goal_state)))
         if len(self._distance_cache) >= self._DISTANCE_CACHE_SIZE:
             self._distance_cache.pop(next(iter(self._distance_cache)))
-        self._distance_cache[goal_state] = dist
-        return dist
+        self._distance_cache[goal_state] = table
+        return table
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -141,16 +164,12 @@ class LatticeNavEnv(gym.Env):
         options = options or {}
         self.goal_state = self._state_option(options, "goal_state")
         if self.goal_state is None:
-            self.goal_state = int(rng.choice(self.goal_candidates))
-        self._goal_distances = self.distances_to_goal(self.goal_state)
-        farthest = int(self._goal_distances.max())
-        bound = max(1, int(round(self.complexity * farthest)))
-        starts = np.flatnonzero((self._goal_distances >= 1) & (self._goal_distances <= bound))
-        if starts.size == 0:
-            raise RuntimeError("This world has no start state outside the goal's success region.")
+            self.goal_state = int(self.goal_candidates[int(rng.random() * len(self.goal_candidates))])
+        goal = self.goal_distances(self.goal_state)
+        self._goal_distances = goal.moves
         self.state = self._state_option(options, "start_state")
         if self.state is None:
-            self.state = int(rng.choice(starts))
+            self.state = goal.start_state(max(1, int(round(self.complexity * goal.farthest))), rng.random())
         elif self._goal_distances[self.state] < 0:
             raise ValueError(f"start_state {self.state} cannot reach goal_state {self.goal_state}.")
         self._goal_image = self._goal_view(self.goal_state)
@@ -189,7 +208,8 @@ class LatticeNavEnv(gym.Env):
     def _observation(self, last_action: np.ndarray, last_reward: float) -> dict[str, np.ndarray]:
         image, depth = self._view(self.state)
         self._current_image = image
-        # Fresh arrays every call: users (and gymnasium's checker) may keep or modify them.
+        # Fresh arrays every call: users keep what they are given, and gymnasium's checker
+        # requires that no two observations share memory.
         return {
             "image": image.copy(),
             "goal": self._goal_image.copy(),
@@ -198,20 +218,20 @@ class LatticeNavEnv(gym.Env):
             "last_reward": np.array([last_reward], dtype=np.float32),
         }
 
-    def _info(self, collided: bool, success: bool) -> dict[str, Any]:
+    def _info(self, collided: bool, success: bool) -> StepInfo:
         position = self.graph.pose(self.state)
         goal = self.graph.pose(self.goal_state)
-        return {
+        return StepInfo({
             "position": position,
             "goal_position": goal,
-            "distance_to_goal": float(np.hypot(position.x - goal.x, position.y - goal.y)),
+            "distance_to_goal": math.hypot(position.x - goal.x, position.y - goal.y),
             "shortest_path_length": int(self._goal_distances[self.state]) + 1,
             "traveled_distance": self.traveled_distance,
             "collided": collided,
             "success": success,
             # The key SB3's Monitor-based logging and evaluate_policy read for success rates.
             "is_success": success,
-        }
+        })
 
     def shortest_path_action(self) -> int:
         """An action on a shortest path to the goal from the current state (terminate there)."""

@@ -25,7 +25,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 import sb3_aux  # noqa: F401  (registers the environment IDs)
 from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
 from sb3_aux.envs.dataset_env import DatasetNavEnv
-from sb3_aux.envs.lattice import BACKWARD, FORWARD, HEADING_STEPS, TERMINATE, TURN_LEFT, TURN_RIGHT
+from sb3_aux.envs.lattice import BACKWARD, FORWARD, HEADING_STEPS, TERMINATE, TURN_LEFT, TURN_RIGHT, GoalDistances
 
 
 @pytest.fixture(scope="module")
@@ -169,6 +169,17 @@ def test_curriculum_bounds_the_start_distance(a2cvn_file):
     env.set_complexity(1.0)
     lengths = [env.reset(seed=seed)[1]["shortest_path_length"] for seed in range(40)]
     assert max(lengths) > 6
+
+
+def test_start_draws_cover_exactly_the_states_within_the_bound():
+    # states: 0 at the goal, 4 unreachable; the rest 1, 2, 2, 3 moves away.
+    table = GoalDistances(np.array([0, 1, 2, 2, -1, 3]))
+    uniforms = np.linspace(0.0, 1.0, 100, endpoint=False)
+    assert {table.start_state(1, u) for u in uniforms} == {1}
+    assert {table.start_state(2, u) for u in uniforms} == {1, 2, 3}
+    assert {table.start_state(99, u) for u in uniforms} == {1, 2, 3, 5}
+    with pytest.raises(RuntimeError, match="no start state"):
+        GoalDistances(np.array([0, 0, -1])).start_state(1, 0.5)
 
 
 def test_same_seed_gives_the_same_episodes_with_augmentation(a2cvn_file):
