@@ -4,7 +4,8 @@ Usage: ``python benchmarks/dataset_env_throughput.py [--dataset PATH] [--steps N
 ``--dataset`` it builds a synthetic 150-cell dataset in a temporary folder (so the figure does
 not depend on the default dataset's build), with 3 images per slot like a capture.
 Random actions (terminate is 1 in 5, so episodes are short and resets frequent); both with and
-without on-the-fly augmentation. A last line times an environment that does nothing but return
+without on-the-fly augmentation; then a random walk without terminate (episodes run to the
+time limit, as once an agent stops terminating at random). A last line times an environment that does nothing but return
 copies of one observation and info of the same spaces and keys: DummyVecEnv's own cost per step
 (buffer copies, deep copies of every info), the floor under any environment's figure.
 """
@@ -68,12 +69,13 @@ def single_env_rate(path: Path, augment: bool, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def vec_env_rate(make_env, steps: int) -> float:
+def vec_env_rate(make_env, steps: int, n_actions: int = 5) -> float:
+    """16 envs stepped with uniform actions among the first ``n_actions`` (4: never terminate)."""
     venv = DummyVecEnv([make_env] * N_ENVS)
     venv.seed(0)
     venv.reset()
     rounds = max(1, steps // N_ENVS)
-    actions = np.random.default_rng(0).integers(0, 5, (rounds, N_ENVS))
+    actions = np.random.default_rng(0).integers(0, n_actions, (rounds, N_ENVS))
     start = time.perf_counter()
     for action in actions:
         venv.step(action)
@@ -91,6 +93,8 @@ def main() -> None:
             one = single_env_rate(path, augment, args.steps)
             many = vec_env_rate(lambda: DatasetNavEnv(path, augment=augment, verbose=0), args.steps)
             print(f"augment={augment!s:5}  1 env: {one:8,.0f} steps/s   {N_ENVS} envs (DummyVecEnv): {many:8,.0f} steps/s")
+        walk = vec_env_rate(lambda: DatasetNavEnv(path, augment=False, verbose=0), args.steps, n_actions=4)
+        print(f"augment=False  random walk without terminate, {N_ENVS} envs (DummyVecEnv): {walk:8,.0f} steps/s")
         floor = vec_env_rate(lambda: NullEnv(path), args.steps)
         print(f"floor: an env doing nothing, {N_ENVS} envs (DummyVecEnv): {floor:8,.0f} steps/s")
 
