@@ -65,7 +65,8 @@ def load_model(path: str, algo: str, device: str) -> Predictor:
     return ALGOS[algo].load(path, device=device)
 
 
-def _reference_agent(name: str, env: gym.Env, seed: int) -> Predictor:
+def reference_agent(name: str, env: gym.Env, seed: int) -> Predictor:
+    """The reference agent ``name`` (a key of :data:`REFERENCE_AGENTS`) acting in ``env``."""
     return ShortestPathAgent(env) if name == "shortest_path" else RandomAgent(seed)
 
 
@@ -100,10 +101,10 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if model is not None:
         sources = {Path(args.model).stem: model}
     else:
-        sources = {REFERENCE_AGENTS[args.agent]: _reference_agent(args.agent, env, args.seed)}
+        sources = {REFERENCE_AGENTS[args.agent]: reference_agent(args.agent, env, args.seed)}
     if args.references:
         for name, title in REFERENCE_AGENTS.items():
-            sources.setdefault(title, _reference_agent(name, env, args.seed))
+            sources.setdefault(title, reference_agent(name, env, args.seed))
     rows = {
         name: evaluate_navigation(source, env, n_episodes=args.n_episodes, seed=args.seed, deterministic=args.deterministic)
         for name, source in sources.items()

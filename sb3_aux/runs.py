@@ -1,0 +1,496 @@
+"""Training runs on disk: train or load them, learning curves over seeds, evaluation tables.
+
+The comparison notebooks (``notebooks/``) and scripts build on this module; every run is made
+by ``sb3-aux train`` (rl-zoo3's own ``train``), so they read exactly what the CLI writes.
+
+Layout (rl-zoo3's ``-f`` layout, one ``-f`` folder per *label*)::
+
+    <log_root>/<label>/aux_a2c/<env>_<id>/        one run (rl-zoo3 numbers them 1, 2, ...)
+        <env>.zip                                 the trained model
+        0.monitor.csv ... <n_envs - 1>.monitor.csv  SB3 Monitor: one file per training env
+        <env>/args.yml, config.yml, command.txt   rl-zoo3: flags (seed, -n, -i, ...), hyperparameters
+        train.log                                 the command and its output (runs made by train_run)
+    <log_root>/<label>/tensorboard/<env>/AuxA2C_<n>/   TensorBoard (-tb), numbered like the runs
+
+A label is a method name (``ours``, ``paac``, ...) or any experiment name (``ours-finetuned``);
+a run's seed, budget, environment keywords and pretrained model come from its ``args.yml``.
+
+Frames are environment steps summed over the training environments (SB3's ``num_timesteps``).
+A monitor row is one finished episode of one environment; VecEnvs step every environment in
+lockstep, so when environment ``i`` finishes an episode after ``k`` of its own steps the run has
+taken ``n_envs * k`` frames. Success is derived from the episode reward: the environments give
++1 only for terminating at the goal, -0.1 for terminating elsewhere and 0 otherwise, so an
+episode succeeded exactly when its reward is positive (this needs no extra monitor column, so
+it works on any run).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import io
+import json
+import math
+import os
+import shlex
+import zipfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import yaml
+from stable_baselines3.common.monitor import get_monitor_files
+
+from sb3_aux.cli import main as sb3_aux_main
+from sb3_aux.evaluation import METRIC_NAMES, NavigationMetrics, evaluate_navigation
+from sb3_aux.evaluation_cli import REFERENCE_AGENTS, load_model, reference_agent
+from sb3_aux.zoo import method_config_path
+
+METHOD_TITLES = {
+    "paac": "PAAC",
+    "unreal": "UNREAL",
+    "a2c_vn": "A2C-VN",
+    "ours": "Ours",
+    "ours_no_att": "Ours w/o Att",
+    "ours_no_att_dyn": "Ours w/o Att and Dyn",
+}
+"""Row names of the paper's tables, by method."""
+
+QUICK_MODE_VARIABLE = "SB3_AUX_QUICK"
+"""Set to ``1``: the notebooks run :data:`QUICK_PLAN` (minutes on a CPU) instead of :data:`FULL_PLAN`."""
+
+EPISODE_COLUMNS = ("frames", "env", "length", "reward", "success")
+"""Columns of :func:`load_episodes`."""
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    # rl-zoo3 dumps OrderedDicts (python tags); its own enjoy reads them with the unsafe loader too.
+    return dict(yaml.unsafe_load(path.read_text()) or {})
+
+
+@dataclasses.dataclass(frozen=True)
+class Run:
+    """One rl-zoo3 run directory, ``<log_root>/<label>/<algo>/<env>_<id>/``."""
+
+    path: Path
+    args: dict[str, Any]
+    """rl-zoo3's ``args.yml``: the command-line flags."""
+    config: dict[str, Any]
+    """rl-zoo3's ``config.yml``: the hyperparameters after ``-params``."""
+
+    @classmethod
+    def load(cls, path: str | Path) -> Run:
+        """Read a run directory (the one holding ``<env>/args.yml``)."""
+        path = Path(path)
+        args_files = sorted(path.glob("*/args.yml"))
+        if not args_files:
+            raise FileNotFoundError(f"{path} is not an rl-zoo3 run directory (no <env>/args.yml in it)")
+        return cls(path, _read_yaml(args_files[0]), _read_yaml(args_files[0].with_name("config.yml")))
+
+    @property
+    def label(self) -> str:
+        """The ``-f`` folder's name: a method or an experiment name."""
+        return self.path.parent.parent.name
+
+    @property
+    def run_id(self) -> int:
+        """The ``<id>`` of ``<env>_<id>`` (rl-zoo3's ``--uuid`` appends ``_<uuid>`` after it)."""
+        return int(self.path.name[len(self.env_id) + 1:].split("_")[0])
+
+    @property
+    def env_id(self) -> str:
+        return str(self.args["env"])
+
+    @property
+    def algo(self) -> str:
+        return str(self.args["algo"])
+
+    @property
+    def method(self) -> str:
+        """The aux-task preset trained (``config.yml``'s ``aux_tasks``), else the label."""
+        aux_tasks = self.config.get("aux_tasks")
+        return aux_tasks if isinstance(aux_tasks, str) else self.label
+
+    @property
+    def seed(self) -> int:
+        return int(self.args["seed"])
+
+    @property
+    def frames(self) -> int:
+        """The frame budget: ``-n`` if given, else the hyperparameter file's ``n_timesteps``."""
+        n_timesteps = int(self.args["n_timesteps"])
+        return n_timesteps if n_timesteps > 0 else int(self.config["n_timesteps"])
+
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        return dict(self.args.get("env_kwargs") or {})
+
+    @property
+    def hyperparams(self) -> dict[str, Any]:
+        """The ``-params`` overrides."""
+        return dict(self.args.get("hyperparams") or {})
+
+    @property
+    def trained_agent(self) -> Path | None:
+        """The model given with ``-i`` (fine-tuning), or None for a run from scratch."""
+        return Path(self.args["trained_agent"]) if self.args.get("trained_agent") else None
+
+    @property
+    def model_path(self) -> Path:
+        return self.path / f"{self.env_id}.zip"
+
+    @property
+    def trained_frames(self) -> int:
+        """Frames the saved model was trained for (0 without a saved model)."""
+        if not self.model_path.is_file():
+            return 0
+        with zipfile.ZipFile(self.model_path) as archive:
+            return int(json.loads(archive.read("data"))["num_timesteps"])
+
+    @property
+    def finished(self) -> bool:
+        """The model is saved after its whole budget (rl-zoo3 also saves one on Ctrl-C)."""
+        return self.trained_frames >= self.frames
+
+
+def find_runs(log_root: str | Path, label: str | None = None, env_id: str | None = None) -> list[Run]:
+    """Every run under ``log_root`` (of ``label`` / ``env_id`` when given), finished or not,
+    ordered by label, environment, seed and run id."""
+    pattern = f"{label or '*'}/*/*/*/args.yml"
+    found = [Run.load(args_file.parent.parent) for args_file in Path(log_root).glob(pattern)]
+    found = [run for run in found if env_id is None or run.env_id == env_id]
+    return sorted(found, key=lambda run: (run.label, run.env_id, run.seed, run.run_id))
+
+
+def _zoo_items(values: Mapping[str, Any]) -> list[str]:
+    """rl-zoo3's ``key:value`` arguments; it evaluates each value as a Python expression."""
+    return [f"{key}:{value!r}" for key, value in values.items()]
+
+
+def train_run(
+    log_root: str | Path,
+    label: str,
+    env_id: str,
+    seed: int,
+    frames: int | None = None,
+    method: str | None = None,
+    hyperparams: Mapping[str, Any] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    trained_agent: str | Path | None = None,
+    extra_args: Sequence[str] = (),
+) -> Run:
+    """``sb3-aux train --method M --env E -f LOG_ROOT/LABEL --seed S [-n FRAMES] ...``, in this process.
+
+    rl-zoo3's periodic evaluation is off (``--eval-freq -1``: curves come from the training
+    monitors, metrics from :func:`evaluate_run`; an ``--eval-freq`` in ``extra_args`` wins, as
+    later flags do in argparse). TensorBoard logs go to ``LOG_ROOT/LABEL/tensorboard``. The
+    command and what it prints go to the run's ``train.log`` rather than flooding a notebook
+    (rl-zoo3's ``command.txt`` holds this process's command line, e.g. the Jupyter kernel's).
+
+    :param method: the hyperparameter file ``zoo_configs/<method>.yml``; default: ``label``
+    :param frames: ``-n``; None trains the file's ``n_timesteps`` (the paper's budget)
+    :param hyperparams: ``-params`` overrides, e.g. ``{"n_envs": 4}``
+    :param env_kwargs: ``--env-kwargs``, e.g. ``{"resolution": 48}``
+    :param trained_agent: ``-i``: continue training this saved model (fine-tuning)
+    :return: the new run
+    :raises RuntimeError: when the command fails (with the end of its output)
+    """
+    folder = Path(log_root) / label
+    argv = ["train", "--method", method or label, "--env", env_id, "-f", str(folder), "--seed", str(seed),
+            "-tb", str(folder / "tensorboard"), "--eval-freq", "-1"]
+    if frames is not None:
+        argv += ["-n", str(frames)]
+    if hyperparams:
+        argv += ["-params", *_zoo_items(hyperparams)]
+    if env_kwargs:
+        argv += ["--env-kwargs", *_zoo_items(env_kwargs)]
+    if trained_agent is not None:
+        argv += ["-i", str(trained_agent)]
+    argv += list(extra_args)
+    command = shlex.join(["sb3-aux", *argv])
+
+    before = {run.path for run in find_runs(Path(log_root), label, env_id)}
+    output = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
+            status = sb3_aux_main(argv)
+    except (Exception, SystemExit) as error:  # SystemExit: rl-zoo3's argparse rejected a flag
+        raise RuntimeError(f"{command} failed:\n{output.getvalue()[-4000:]}") from error
+    new_runs = [run for run in find_runs(Path(log_root), label, env_id) if run.path not in before]
+    if status != 0 or len(new_runs) != 1:
+        raise RuntimeError(f"{command} failed (exit status {status}):\n{output.getvalue()[-4000:]}")
+    (new_runs[0].path / "train.log").write_text(f"{command}\n\n{output.getvalue()}")
+    return new_runs[0]
+
+
+def _budget(method: str, env_id: str, frames: int | None) -> int:
+    """The frames a run of ``method`` trains: ``frames``, else its hyperparameter file's budget."""
+    if frames is not None:
+        return frames
+    return int(yaml.safe_load(method_config_path(method).read_text())[env_id]["n_timesteps"])
+
+
+def _same_path(a: Path | None, b: str | Path | None) -> bool:
+    return (a is None and b is None) or (a is not None and b is not None and a.resolve() == Path(b).resolve())
+
+
+def train_or_load(
+    log_root: str | Path,
+    label: str,
+    env_id: str,
+    seed: int,
+    frames: int | None = None,
+    method: str | None = None,
+    hyperparams: Mapping[str, Any] | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    trained_agent: str | Path | None = None,
+    extra_args: Sequence[str] = (),
+) -> Run:
+    """A finished run of ``label`` with exactly these settings if one exists, else :func:`train_run`.
+
+    Settings compared (from ``args.yml``): environment, seed, frame budget, ``-params``,
+    ``--env-kwargs`` and ``-i``; ``extra_args`` are not (they should not change what is trained,
+    e.g. ``--num-threads``, ``--vec-env subproc``). Delete a run directory (or pick another label)
+    to retrain it.
+    """
+    budget = _budget(method or label, env_id, frames)
+    for run in reversed(find_runs(log_root, label, env_id)):  # the newest matching run
+        if (
+            run.seed == seed
+            and run.frames == budget
+            and run.hyperparams == dict(hyperparams or {})
+            and run.env_kwargs == dict(env_kwargs or {})
+            and _same_path(run.trained_agent, trained_agent)
+            and run.finished
+        ):
+            return run
+    return train_run(log_root, label, env_id, seed, frames, method, hyperparams, env_kwargs, trained_agent, extra_args)
+
+
+def load_episodes(run: Run | str | Path) -> pd.DataFrame:
+    """The finished training episodes of all environments, ordered by frames.
+
+    Columns (:data:`EPISODE_COLUMNS`): ``frames`` (run frames when the episode ended, see the
+    module docstring), ``env`` (monitor file index), ``length`` (steps), ``reward``, ``success``
+    (reward > 0).
+    """
+    path = run.path if isinstance(run, Run) else Path(run)
+    files = get_monitor_files(str(path))
+    if not files:
+        raise FileNotFoundError(f"no *.monitor.csv in {path}")
+    tables = []
+    for file in files:
+        monitor = pd.read_csv(file, skiprows=1)  # line 1: Monitor's JSON header
+        tables.append(pd.DataFrame({
+            "frames": monitor["l"].cumsum() * len(files),
+            "env": int(Path(file).name.split(".")[0]),
+            "length": monitor["l"],
+            "reward": monitor["r"],
+            "success": monitor["r"] > 0,
+        }))
+    episodes = pd.concat(tables, ignore_index=True)
+    return episodes.sort_values(["frames", "env"], ignore_index=True)[list(EPISODE_COLUMNS)]
+
+
+def learning_curve(episodes: pd.DataFrame, window: int = 100) -> pd.DataFrame:
+    """Mean episode ``length`` and ``success`` over the last ``window`` episodes (fewer at the
+    start), indexed by frames: SB3's ``rollout/ep_len_mean`` and ``rollout/success_rate``."""
+    return episodes.set_index("frames")[["length", "success"]].astype(float).rolling(window, min_periods=1).mean()
+
+
+def on_grid(curve: pd.DataFrame, grid: np.ndarray) -> pd.DataFrame:
+    """The curve at each frame of ``grid``: its latest value at or before it (NaN before its first point)."""
+    latest = curve[~curve.index.duplicated(keep="last")]
+    return latest.reindex(pd.Index(grid, name="frames"), method="ffill")
+
+
+SPREAD_STATS = ("mean", "std", "min", "max", "count")
+"""Statistics over runs of :func:`aggregate_curves` (``count``: runs with a value there)."""
+
+
+def aggregate_curves(curves: Sequence[pd.DataFrame], grid: np.ndarray | None = None, n_points: int = 100) -> pd.DataFrame:
+    """Statistics of several runs' curves (e.g. one per seed) on a common frame grid (``std``:
+    pandas' sample standard deviation, NaN for one run).
+
+    :param grid: frames to evaluate at; default ``n_points`` from 0 to the end of the shortest
+        curve, so every run covers the whole grid (runs have a value from their first episode)
+    :return: indexed by frames; columns ``(metric, stat)``, stat in :data:`SPREAD_STATS`
+    """
+    if not curves:
+        raise ValueError("no curves to aggregate")
+    if grid is None:
+        grid = np.linspace(0, min(curve.index.max() for curve in curves), n_points)
+    sampled = [on_grid(curve, grid) for curve in curves]
+    return pd.concat(
+        {metric: pd.concat([s[metric] for s in sampled], axis=1).agg(list(SPREAD_STATS), axis=1) for metric in curves[0]},
+        axis=1,
+    )
+
+
+def aggregate_runs(runs: Sequence[Run], window: int = 100, n_points: int = 100) -> pd.DataFrame:
+    """:func:`aggregate_curves` of the runs' :func:`learning_curve` (e.g. one method, several seeds)."""
+    return aggregate_curves([learning_curve(load_episodes(run), window) for run in runs], n_points=n_points)
+
+
+def frames_to_threshold(episodes: pd.DataFrame, threshold: float, window: int = 100, metric: str = "success") -> float:
+    """The first frame at which the mean ``metric`` over the last ``window`` episodes (a full
+    window) reaches ``threshold``; NaN if it never does."""
+    rolling = episodes.set_index("frames")[metric].astype(float).rolling(window).mean()
+    reached = rolling.index[rolling >= threshold]
+    return float(reached[0]) if len(reached) else math.nan
+
+
+def threshold_table(runs_by_name: Mapping[str, Sequence[Run]], threshold: float, window: int = 100) -> pd.DataFrame:
+    """:func:`frames_to_threshold` of the training success rate for every run: one row per name,
+    one column per seed."""
+    return pd.DataFrame.from_dict(
+        {name: {run.seed: frames_to_threshold(load_episodes(run), threshold, window) for run in group}
+         for name, group in runs_by_name.items()},
+        orient="index",
+    ).rename(columns=lambda seed: f"seed {seed}")
+
+
+CURVE_AXES = {"length": "episode length (steps)", "success": "success rate"}
+"""Metrics of :func:`plot_learning_curves`, with their axis labels."""
+
+
+def plot_learning_curves(
+    aggregates: Mapping[str, pd.DataFrame], title: str | None = None, band: tuple[str, str] = ("min", "max")
+) -> plt.Figure:
+    """One panel per metric of :data:`CURVE_AXES`: each name's mean over runs against frames,
+    shaded between the ``band`` statistics (default the lowest and highest run).
+
+    :param aggregates: name -> :func:`aggregate_curves` / :func:`aggregate_runs` result
+    """
+    figure, axes = plt.subplots(1, len(CURVE_AXES), figsize=(6 * len(CURVE_AXES), 4), constrained_layout=True)
+    for ax, (metric, axis_label) in zip(axes, CURVE_AXES.items()):
+        for name, aggregate in aggregates.items():
+            stats = aggregate[metric]
+            (line,) = ax.plot(stats.index, stats["mean"], label=name)
+            ax.fill_between(stats.index, stats[band[0]], stats[band[1]], color=line.get_color(), alpha=0.2)
+        ax.set_xlabel("frames")
+        ax.set_ylabel(axis_label)
+        ax.grid(alpha=0.3)
+    axes[-1].legend()
+    if title:
+        figure.suptitle(title)
+    return figure
+
+
+def evaluate_run(
+    run: Run,
+    n_episodes: int,
+    seed: int = 0,
+    env_kwargs: Mapping[str, Any] | None = None,
+    deterministic: bool = False,
+    device: str = "cpu",
+) -> NavigationMetrics:
+    """:func:`~sb3_aux.evaluation.evaluate_navigation` of the run's saved model on its environment,
+    built with the run's ``--env-kwargs`` updated by ``env_kwargs``."""
+    model = load_model(str(run.model_path), run.algo, device)
+    env = gym.make(run.env_id, **{**run.env_kwargs, **(env_kwargs or {})})
+    try:
+        return evaluate_navigation(model, env, n_episodes=n_episodes, seed=seed, deterministic=deterministic)
+    finally:
+        env.close()
+
+
+def evaluate_references(
+    env_id: str, n_episodes: int, seed: int = 0, env_kwargs: Mapping[str, Any] | None = None
+) -> dict[str, NavigationMetrics]:
+    """The shortest-path and random rows (``sb3_aux.envs.agents``) on the same task list."""
+    env = gym.make(env_id, **(env_kwargs or {}))
+    try:
+        return {
+            title: evaluate_navigation(reference_agent(name, env, seed), env, n_episodes=n_episodes, seed=seed)
+            for name, title in REFERENCE_AGENTS.items()
+        }
+    finally:
+        env.close()
+
+
+def metrics_table(results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]]) -> pd.DataFrame:
+    """Paper Tables 2-3: one row per name, the mean over its evaluations (one per seed) of every
+    metric of :data:`~sb3_aux.evaluation.METRIC_NAMES`, ``SR_std`` (over seeds: whether SR
+    differences exceed the seed-to-seed spread), ``seeds`` and ``episodes`` (per seed)."""
+    rows = {}
+    for name, evaluations in results.items():
+        if isinstance(evaluations, NavigationMetrics):
+            evaluations = [evaluations]
+        per_seed = pd.DataFrame([e.summary() for e in evaluations])
+        rows[name] = {
+            **per_seed[list(METRIC_NAMES)].mean(),
+            "SR_std": per_seed["SR"].std(),
+            "seeds": len(per_seed),
+            "episodes": int(per_seed["n_episodes"].iloc[0]),
+        }
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
+@dataclasses.dataclass(frozen=True)
+class Plan:
+    """What a notebook or script trains and evaluates: where, which seeds, how long."""
+
+    log_root: Path
+    seeds: tuple[int, ...]
+    frames: int | None
+    """Frames per run; None: each hyperparameter file's ``n_timesteps`` (the paper's budgets)."""
+    hyperparams: Mapping[str, Any]
+    """``-params`` overrides of every run."""
+    env_kwargs: Mapping[str, Any]
+    """``--env-kwargs`` of every run, and of the reference agents' environment."""
+    eval_episodes: int
+    train_args: tuple[str, ...] = ()
+    """Other ``sb3-aux train`` flags of every run (not compared when loading, see :func:`train_or_load`)."""
+    eval_seed: int = 0
+    window: int = 100
+    """Episodes per point of the learning curves."""
+
+    def train_or_load(self, label: str, env_id: str, method: str | None = None, pretrained: Sequence[Run] = ()) -> list[Run]:
+        """One :func:`train_or_load` run per seed; with ``pretrained`` (one run per seed, same
+        order), each fine-tunes that run's model (``-i``)."""
+        if pretrained and len(pretrained) != len(self.seeds):
+            raise ValueError(f"pretrained has {len(pretrained)} runs for {len(self.seeds)} seeds")
+        sources = [run.model_path for run in pretrained] if pretrained else [None] * len(self.seeds)
+        return [
+            train_or_load(self.log_root, label, env_id, seed, self.frames, method, self.hyperparams, self.env_kwargs, source,
+                          self.train_args)
+            for seed, source in zip(self.seeds, sources)
+        ]
+
+    def evaluate(self, runs: Sequence[Run]) -> list[NavigationMetrics]:
+        """:func:`evaluate_run` of each run on the plan's task list."""
+        return [evaluate_run(run, self.eval_episodes, self.eval_seed) for run in runs]
+
+    def references(self, env_id: str) -> dict[str, NavigationMetrics]:
+        """:func:`evaluate_references` on the plan's task list."""
+        return evaluate_references(env_id, self.eval_episodes, self.eval_seed, self.env_kwargs)
+
+
+FULL_PLAN = Plan(log_root=Path("logs"), seeds=(1, 2, 3), frames=None, hyperparams={}, env_kwargs={}, eval_episodes=1000)
+"""Real results: the paper's budgets, hyperparameters and 1000 evaluation episodes, three seeds."""
+
+QUICK_PLAN = Plan(
+    log_root=Path("logs/quick"),
+    seeds=(1, 2),
+    frames=1000,
+    # Few envs and a small replay: the same code paths, in seconds per run on a CPU.
+    hyperparams={"n_envs": 4, "replay_buffer_size": 200},
+    env_kwargs={"resolution": 48},
+    eval_episodes=5,
+    # A second torch thread gains nothing on batches of 4 and, on a busy 2-core machine,
+    # made a run 2.5x slower here.
+    train_args=("--num-threads", "1"),
+    window=20,
+)
+"""A smoke run of a notebook end to end (CI): every step, tiny budgets, its own log folder."""
+
+
+def notebook_plan() -> Plan:
+    """:data:`QUICK_PLAN` when ``SB3_AUX_QUICK=1``, else :data:`FULL_PLAN`."""
+    return QUICK_PLAN if os.environ.get(QUICK_MODE_VARIABLE) == "1" else FULL_PLAN
+

@@ -1,0 +1,84 @@
+"""Every notebook in notebooks/ runs end to end in quick mode (nbclient) and prints its table."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+import ipykernel.kernelspec
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+from sb3_aux import runs
+
+NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
+NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
+KERNEL_NAME = "sb3-aux-test"
+CELL_TIMEOUT_S = 300
+"""Per cell; the slowest quick-mode cell (training every method) takes about a minute here."""
+
+TABLE_ROWS = {
+    "compare_methods": ["PAAC", "UNREAL", "A2C-VN", "Ours"],
+    "ablations": ["Ours", "Ours w/o Att", "Ours w/o Att and Dyn"],
+    "sim_to_real": ["Fine-tuned from houses", "From scratch"],
+}
+"""Rows each notebook's metrics table must have, beside the reference agents."""
+
+RUNS = {
+    "compare_methods": [(method, "VisNav-Real-v0") for method in ("paac", "unreal", "a2c_vn", "ours")],
+    "ablations": [(method, "VisNav-Real-v0") for method in ("ours", "ours_no_att", "ours_no_att_dyn")],
+    "sim_to_real": [("ours", "VisNav-House-v0"), ("ours-finetuned", "VisNav-Real-v0"), ("ours", "VisNav-Real-v0")],
+}
+"""(label, environment) of the runs each notebook trains or loads."""
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
+    """One working directory for all notebooks (so one reuses another's finished runs, as a
+    user's logs/ would), quick mode on, and a kernel of this interpreter."""
+    with pytest.MonkeyPatch.context() as patch:
+        # The python3 kernelspec that ipykernel's wheel installs runs "python" from PATH, which
+        # need not be this interpreter; this one runs sys.executable.
+        kernels = tmp_path_factory.mktemp("jupyter")
+        patch.setenv("JUPYTER_PATH", str(kernels / "share" / "jupyter"))
+        ipykernel.kernelspec.install(kernel_name=KERNEL_NAME, prefix=str(kernels))
+        patch.setenv(runs.QUICK_MODE_VARIABLE, "1")
+        yield tmp_path_factory.mktemp("notebook_run")
+
+
+def test_notebooks_are_stored_valid_and_without_outputs():
+    assert {path.stem for path in NOTEBOOKS} == set(TABLE_ROWS)
+    for path in NOTEBOOKS:
+        notebook = nbformat.read(path, as_version=4)
+        nbformat.validate(notebook)
+        assert notebook.nbformat == 4
+        code = [cell for cell in notebook.cells if cell.cell_type == "code"]
+        assert all(not cell.outputs and cell.execution_count is None for cell in code), path.name
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[path.stem for path in NOTEBOOKS])
+def test_notebook_runs_in_quick_mode(path: Path, workdir: Path):
+    notebook = nbformat.read(path, as_version=4)
+    # Raises CellExecutionError, with the cell and its traceback, when a cell fails.
+    NotebookClient(
+        notebook, timeout=CELL_TIMEOUT_S, kernel_name=KERNEL_NAME, resources={"metadata": {"path": str(workdir)}}
+    ).execute()
+
+    (table_cell,) = [cell for cell in notebook.cells if "metrics-table" in cell.metadata.get("tags", [])]
+    printed = "".join(output.get("text", "") for output in table_cell.outputs)
+    names, rows = [*TABLE_ROWS[path.stem], "Shortest path", "Random"], printed.splitlines()[1:]  # line 0: header
+    assert len(rows) == len(names), printed
+    for name, row in zip(names, rows):
+        assert re.match(rf"{re.escape(name)} +\d", row), printed  # the name, then its SR
+    assert rows[-2].split()[2] == "1.000", printed  # the shortest-path agent always succeeds
+    images = [output for cell in notebook.cells for output in cell.get("outputs", []) if "image/png" in output.get("data", {})]
+    assert len(images) == 1  # the learning curves
+
+    # What the notebook read is what sb3-aux train wrote, under the quick plan's log folder;
+    # a run another notebook had finished was loaded, not trained again.
+    made = runs.find_runs(workdir / runs.QUICK_PLAN.log_root)
+    for label, env_id in RUNS[path.stem]:
+        seeds = [run.seed for run in made if (run.label, run.env_id) == (label, env_id) and run.finished]
+        assert seeds == list(runs.QUICK_PLAN.seeds), (label, env_id)

@@ -1,0 +1,188 @@
+"""sb3_aux.runs: the run layout of sb3-aux train, curves from its monitor files, fine-tuning with -i, tables."""
+
+from __future__ import annotations
+
+import json
+import math
+import zipfile
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import pytest
+import torch as th
+import yaml
+from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
+
+from sb3_aux import runs
+from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
+
+REAL, HOUSE = "VisNav-Real-v0", "VisNav-House-v0"
+TINY = {"n_envs": 2, "n_steps": 5, "replay_buffer_size": 60, "replay_batch_size": 2, "replay_sequence_length": 4}
+FRAMES = 100
+
+
+def write_monitor(folder: Path, env: int, episodes: list[tuple[float, int]]) -> None:
+    """A monitor file as SB3's Monitor writes it: a JSON header line, then ``r,l,t`` rows."""
+    rows = "".join(f"{reward},{length},{i + 1.0}\n" for i, (reward, length) in enumerate(episodes))
+    (folder / f"{env}.monitor.csv").write_text(f'#{{"t_start": 0.0, "env_id": "{REAL}"}}\nr,l,t\n{rows}')
+
+
+def test_episodes_count_frames_over_every_env_and_succeed_on_positive_reward(tmp_path):
+    write_monitor(tmp_path, 0, [(1.0, 3), (-0.1, 5)])
+    write_monitor(tmp_path, 1, [(0.0, 4), (1.0, 2)])
+    write_monitor(tmp_path, 2, [])  # an env still in its first episode steps all the same
+    episodes = runs.load_episodes(tmp_path)
+    assert list(episodes.columns) == list(runs.EPISODE_COLUMNS)
+    # Lockstep envs: env i ending an episode after k of its own steps means 3 * k frames.
+    assert episodes["frames"].tolist() == [9, 12, 18, 24]
+    assert episodes["env"].tolist() == [0, 1, 1, 0]
+    assert episodes["success"].tolist() == [True, False, True, False]
+
+    curve = runs.learning_curve(episodes, window=2)
+    assert curve["length"].tolist() == [3.0, 3.5, 3.0, 3.5]
+    assert curve["success"].tolist() == [1.0, 0.5, 0.5, 0.5]
+    sampled = runs.on_grid(curve, np.array([0, 10, 18, 30]))
+    assert np.isnan(sampled["success"].iloc[0])  # before the first episode ended
+    assert sampled["success"].tolist()[1:] == [1.0, 0.5, 0.5]
+
+
+def test_aggregate_curves_on_a_common_grid():
+    a = pd.DataFrame({"success": [0.0, 1.0]}, index=pd.Index([10, 20], name="frames"))
+    b = pd.DataFrame({"success": [0.5, 0.5]}, index=pd.Index([5, 30], name="frames"))
+    aggregate = runs.aggregate_curves([a, b], n_points=3)["success"]  # grid 0, 10, 20: up to the shorter curve
+    assert aggregate.index.tolist() == [0, 10, 20]
+    assert aggregate["count"].tolist() == [0, 2, 2]
+    assert aggregate["mean"].tolist()[1:] == [0.25, 0.75]
+    assert aggregate["min"].tolist()[1:] == [0.0, 0.5] and aggregate["max"].tolist()[1:] == [0.5, 1.0]
+
+
+def test_frames_to_threshold_needs_a_full_window():
+    episodes = pd.DataFrame({"frames": [10, 20, 30, 40, 50, 60], "success": [True, False, True, True, False, True]})
+    assert runs.frames_to_threshold(episodes, 1.0, window=2) == 40
+    assert runs.frames_to_threshold(episodes, 1.0, window=1) == 10
+    assert math.isnan(runs.frames_to_threshold(episodes, 1.0, window=3))
+
+
+def write_finished_run(path: Path, env_id: str, seed: int, n_timesteps: int, trained: int) -> None:
+    """A run directory as rl-zoo3 leaves it after ``sb3-aux train --method ours`` without ``-n``
+    (args.yml's ``n_timesteps`` is -1), with a model "trained" for ``trained`` frames."""
+    (path / env_id).mkdir(parents=True)
+    args = {"algo": "aux_a2c", "env": env_id, "seed": seed, "n_timesteps": -1, "env_kwargs": None,
+            "hyperparams": None, "trained_agent": ""}
+    (path / env_id / "args.yml").write_text(yaml.dump(args))
+    (path / env_id / "config.yml").write_text(yaml.dump({"aux_tasks": "ours", "n_timesteps": float(n_timesteps)}))
+    with zipfile.ZipFile(path / f"{env_id}.zip", "w") as archive:  # SB3's save format: JSON under "data"
+        archive.writestr("data", json.dumps({"num_timesteps": trained}))
+
+
+def test_full_budget_runs_are_found_from_the_hyperparameter_file(tmp_path):
+    budget = PAPER_TRAINING_FRAMES[REAL]
+    write_finished_run(tmp_path / "ours" / "aux_a2c" / f"{REAL}_1", REAL, 1, budget, trained=budget - 1)
+    write_finished_run(tmp_path / "ours" / "aux_a2c" / f"{REAL}_2", REAL, 1, budget, trained=budget + 80)
+    interrupted, finished = runs.find_runs(tmp_path)
+    assert (interrupted.frames, interrupted.finished, finished.finished) == (budget, False, True)
+    # No -n: the budget is zoo_configs/ours.yml's, so the finished run is loaded, not retrained.
+    # (Were it not matched, the extra -n, later hence winning, would train a few frames and fail
+    # the assertion rather than train for hours.)
+    loaded = runs.train_or_load(tmp_path, "ours", REAL, seed=1, extra_args=("-n", "1", "-params", "n_envs:1"))
+    assert loaded.path == finished.path
+
+
+@pytest.fixture(scope="module")
+def room_runs(room_dataset, tmp_path_factory):  # noqa: F811
+    """Two seeds of "ours" on the tiny room, made by sb3-aux train; monitors also log is_success."""
+    root = tmp_path_factory.mktemp("logs")
+    hyperparams = {**TINY, "monitor_kwargs": {"info_keywords": ("is_success",)}}
+    made = [
+        runs.train_or_load(root, "ours", REAL, seed, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset))
+        for seed in (1, 2)
+    ]
+    return root, hyperparams, made
+
+
+def test_train_or_load_writes_rl_zoo3_layout_and_reuses_finished_runs(room_runs, room_dataset):  # noqa: F811
+    root, hyperparams, (first, second) = room_runs
+    assert first.path == root / "ours" / "aux_a2c" / f"{REAL}_1" and second.path.name == f"{REAL}_2"
+    assert {"0.monitor.csv", "1.monitor.csv", f"{REAL}.zip", "train.log", REAL} <= {p.name for p in first.path.iterdir()}
+    assert (root / "ours" / "tensorboard" / REAL / "AuxA2C_1").is_dir()
+    assert (first.seed, second.seed, first.frames, first.method, first.trained_agent) == (1, 2, FRAMES, "ours", None)
+    assert first.finished and first.trained_frames == FRAMES and first.hyperparams == hyperparams
+    assert runs.find_runs(root, env_id=REAL) == [first, second]
+    assert runs.find_runs(root, "ours", HOUSE) == []
+
+    again = runs.train_or_load(root, "ours", REAL, 2, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset))
+    assert again.path == second.path  # loaded, not retrained
+
+
+def test_monitor_success_matches_the_env_is_success(room_runs):
+    _, _, made = room_runs
+    successes = 0
+    for run in made:
+        episodes = runs.load_episodes(run)
+        assert set(episodes["env"]) == set(range(TINY["n_envs"])) and episodes["frames"].max() <= FRAMES
+        for env in range(TINY["n_envs"]):
+            logged = pd.read_csv(run.path / f"{env}.monitor.csv", skiprows=1)
+            assert episodes.loc[episodes["env"] == env, "success"].tolist() == logged["is_success"].tolist()
+        successes += episodes["success"].sum()
+    assert successes > 0  # the comparison saw both outcomes
+
+
+def test_curves_plot_and_threshold_table_of_real_runs(room_runs):
+    _, _, made = room_runs
+    aggregate = runs.aggregate_runs(made, window=5, n_points=10)
+    assert aggregate["success"]["count"].iloc[-1] == 2
+    assert aggregate.index[-1] == min(runs.load_episodes(run)["frames"].max() for run in made)
+    figure = runs.plot_learning_curves({"Ours": aggregate, "Ours again": aggregate})
+    assert [len(ax.lines) for ax in figure.axes] == [2, 2]
+    plt.close(figure)
+    table = runs.threshold_table({"Ours": made}, threshold=0.0, window=1)
+    assert table.columns.tolist() == ["seed 1", "seed 2"] and (table.loc["Ours"] > 0).all()
+
+
+def test_evaluate_runs_beside_the_references(room_runs, room_dataset):  # noqa: F811
+    _, _, made = room_runs
+    capped = {"max_episode_steps": 20}
+    results = {"Ours": [runs.evaluate_run(run, 3, seed=5, env_kwargs=capped) for run in made]}
+    results.update(runs.evaluate_references(REAL, 3, seed=5, env_kwargs={**room_env_kwargs(room_dataset), **capped}))
+    table = runs.metrics_table(results)
+    assert table.index.tolist() == ["Ours", "Shortest path", "Random"]
+    assert table.loc["Ours", "seeds"] == 2 and table.loc["Ours", "episodes"] == 3
+    assert table.loc["Shortest path", "SR"] == 1.0 and table.loc["Shortest path", "SPL"] == 1.0
+    assert table.loc["Ours", "SR"] == pytest.approx(np.mean([m.SR for m in results["Ours"]]))
+
+
+def flat_parameters(model: AuxA2C) -> th.Tensor:
+    return th.cat([p.detach().flatten() for p in model.policy.parameters()])
+
+
+def test_finetuning_with_i_continues_the_pretrained_model(room_runs, room_dataset, tmp_path):  # noqa: F811
+    _, _, (scratch, _) = room_runs
+    house = {"house_seed": 0, "resolution": 48}
+    pretrained = runs.train_run(tmp_path, "ours", HOUSE, seed=3, frames=20, hyperparams=TINY, env_kwargs=house)
+    finetuned = runs.train_or_load(tmp_path, "ours-finetuned", REAL, 1, 20, "ours", TINY, room_env_kwargs(room_dataset),
+                                   trained_agent=pretrained.model_path)
+    assert finetuned.trained_agent == pretrained.model_path and "Loading pretrained agent" in (finetuned.path / "train.log").read_text()
+    again = runs.train_or_load(tmp_path, "ours-finetuned", REAL, 1, 20, "ours", TINY, room_env_kwargs(room_dataset),
+                               trained_agent=pretrained.model_path)
+    assert again.path == finetuned.path
+
+    source, tuned, fresh = (AuxA2C.load(run.model_path, device="cpu") for run in (pretrained, finetuned, scratch))
+    assert tuned.num_timesteps == 20  # the budget counts fine-tuning frames only
+    assert tuned.aux_task_config == source.aux_task_config
+    # A few updates move the weights a little; a fresh start is a different network altogether.
+    moved = (flat_parameters(tuned) - flat_parameters(source)).norm()
+    assert moved < (flat_parameters(fresh) - flat_parameters(source)).norm() / 10
+
+    with pytest.raises(RuntimeError, match="Observation spaces do not match"):
+        runs.train_run(tmp_path, "ours-84px", REAL, 1, 20, "ours", TINY, {**room_env_kwargs(room_dataset), "resolution": 84},
+                       trained_agent=pretrained.model_path)
+
+
+def test_notebook_plan_follows_the_quick_mode_variable(monkeypatch):
+    monkeypatch.setenv(runs.QUICK_MODE_VARIABLE, "1")
+    assert runs.notebook_plan() is runs.QUICK_PLAN
+    monkeypatch.delenv(runs.QUICK_MODE_VARIABLE)
+    assert runs.notebook_plan() is runs.FULL_PLAN
+    assert runs.FULL_PLAN.frames is None and not runs.FULL_PLAN.hyperparams  # the paper's budgets and Table 1
