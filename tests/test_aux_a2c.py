@@ -154,6 +154,14 @@ def test_save_load_predict_identical_and_continue_identically(room_dataset, tmp_
     assert len(loaded.policy.optimizer.state) == len(model.policy.optimizer.state) > 0
 
 
+def test_load_refuses_other_aux_tasks(room_dataset, tmp_path) -> None:  # noqa: F811
+    # rl-zoo3's -i passes the --method's aux_tasks to load: a mismatch must not pass silently.
+    small_learner(room_dataset, "paac").save(tmp_path / "paac.zip")
+    assert AuxA2C.load(tmp_path / "paac.zip", device="cpu", aux_tasks="paac").aux_task_config == {}
+    with pytest.raises(ValueError, match="was trained with the aux tasks"):
+        AuxA2C.load(tmp_path / "paac.zip", device="cpu", aux_tasks="ours")
+
+
 def test_load_replay_truncates_last_trajectories(room_dataset, tmp_path) -> None:  # noqa: F811
     model = small_learner(room_dataset, "unreal")
     model.learn(100)

@@ -374,6 +374,33 @@ class AuxA2C(A2C):
             replay.truncate_last_trajectories()
         self.replay_buffer = replay
 
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfAuxA2C],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> SelfAuxA2C:
+        """SB3's ``load``; an ``aux_tasks=`` argument (rl-zoo3 passes the method's, e.g. for
+        ``-i``) must be the model's own: its heads and optimizer state belong to those tasks.
+
+        :raises ValueError: ``aux_tasks`` differs from the tasks the model was trained with
+        """
+        requested = kwargs.pop("aux_tasks", None)
+        model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        if requested is not None and resolve_aux_tasks(requested) != model.aux_task_config:
+            raise ValueError(
+                f"{path} was trained with the aux tasks {model.aux_task_config}, but loading asked for "
+                f"aux_tasks={requested!r}. A loaded model keeps its tasks and their heads: continue it with the "
+                "method it was trained with (sb3-aux train --method <that method> -i ...), or train the other "
+                "method from scratch."
+            )
+        return model
+
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_last_lstm_states"]
 
