@@ -1,0 +1,162 @@
+"""Regenerate the paper comparison of docs/RESULTS.md: train (or reuse), evaluate, tabulate, plot.
+
+    python benchmarks/reproduce_paper.py                       # everything, from scratch if no runs exist
+    python benchmarks/reproduce_paper.py --report-only         # tables and plots from the finished runs
+    python benchmarks/reproduce_paper.py --envs VisNav-Real-v0 --methods ours paac --seeds 1
+
+Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
+:func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
+notebooks read the same runs). Each finished run's model is evaluated on the fixed task list
+(``--eval-episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
+the episodes are cached beside the run. The script then rewrites the part of docs/RESULTS.md
+between its markers (tables, frames to SR 0.8) and the figures under docs/results/; the prose
+around them is written by hand.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; no display on a server
+
+import pandas as pd
+import torch as th
+
+from sb3_aux import runs
+from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
+
+MAIN_METHODS = ("paac", "unreal", "a2c_vn", "ours")
+ABLATIONS = ("ours", "ours_no_att", "ours_no_att_dyn")
+FRAMES = {"VisNav-Real-v0": 1_000_000, "VisNav-House-v0": 1_000_000}
+"""Default frames per run: the least issue 6 asks for on 2 CPU cores (the paper: 1e7 and 8e6)."""
+EVALUATION_ENV_KWARGS = {"VisNav-Real-v0": {}, "VisNav-House-v0": {"house_split": "evaluation"}}
+"""Evaluation settings per environment: the houses are evaluated on houses 0-99, never trained on."""
+SUCCESS_THRESHOLD = 0.8
+
+
+def markdown_table(table: pd.DataFrame, digits: int = 3) -> str:
+    """A GitHub markdown table of a DataFrame (index as the first column)."""
+    def cell(value: object) -> str:
+        if isinstance(value, float):
+            return "-" if pd.isna(value) else f"{value:,.{digits}f}"
+        return str(value)
+
+    header = ["", *map(str, table.columns)]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    # object dtype: a row keeps each column's type (ints stay ints)
+    lines += ["| " + " | ".join([str(name), *map(cell, row)]) + " |" for name, row in table.astype(object).iterrows()]
+    return "\n".join(lines)
+
+
+def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict) -> NavigationMetrics:
+    """:func:`sb3_aux.runs.evaluate_run`, its episodes kept in the run directory: a report re-run
+    (or a notebook) reuses them instead of replaying 1000 episodes."""
+    settings = "-".join(f"{key}={value}" for key, value in sorted(env_kwargs.items()))
+    path = run.path / f"evaluation_n{n_episodes}_seed{seed}{'_' + settings if settings else ''}.csv"
+    if path.is_file():
+        rows = pd.read_csv(path).drop(columns="spl").to_dict("records")
+        return NavigationMetrics(tuple(EpisodeResult(**row) for row in rows))
+    metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs)
+    pd.DataFrame(metrics.episode_rows()).to_csv(path, index=False)
+    return metrics
+
+
+def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
+                figures: Path, docs: Path) -> list[str]:
+    """Markdown (tables, figure links) for one environment; writes its figures."""
+    lines = [f"### {env_id}", ""]
+    trained = {m: group for m, group in by_method.items() if group}
+    if not trained:
+        return [*lines, "No finished runs yet.", ""]
+    lines += ["Runs: " + ", ".join(f"{runs.METHOD_TITLES[m]} seeds {[r.seed for r in g]} "
+                                   f"({g[0].frames:,} frames, `{g[0].path.parent.parent}`)" for m, g in trained.items()), ""]
+    for name, group in (("main", MAIN_METHODS), ("ablations", ABLATIONS)):
+        chosen = {runs.METHOD_TITLES[m]: runs.aggregate_runs(trained[m], plan.window) for m in group if m in trained}
+        if not chosen:
+            continue
+        figure = runs.plot_learning_curves(chosen, title=f"{env_id}, {section}: {name} (mean and min-max over seeds)")
+        path = figures / f"{section}-{env_id}-{name}.png"
+        figure.savefig(path, dpi=100)
+        lines += [f"![{env_id} {name}]({path.relative_to(docs).as_posix()})", ""]
+
+    evaluation_kwargs = EVALUATION_ENV_KWARGS[env_id]
+    results: dict[str, NavigationMetrics | list[NavigationMetrics]] = {
+        runs.METHOD_TITLES[m]: [cached_evaluation(run, plan.eval_episodes, plan.eval_seed, evaluation_kwargs) for run in group]
+        for m, group in trained.items()
+    }
+    results.update(runs.evaluate_references(env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs))
+    table = runs.metrics_table(results)
+    table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
+    lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "
+              f"policy; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
+
+    thresholds = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, SUCCESS_THRESHOLD, plan.window)
+    lines += [f"Frames until the training success rate (last {plan.window} episodes) first reaches {SUCCESS_THRESHOLD} "
+              "(- : not within the run):", "", markdown_table(thresholds, digits=0), ""]
+    return lines
+
+
+def replace_generated(document: Path, section: str, generated: str) -> None:
+    """Put ``generated`` between the markers of ``section`` in ``document`` (appended with them if absent)."""
+    text = document.read_text() if document.exists() else ""
+    begin, end = f"<!-- reproduce_paper.py {section}: begin -->", f"<!-- reproduce_paper.py {section}: end -->"
+    block = f"{begin}\n{generated}\n{end}"
+    if begin in text and end in text:
+        before, rest = text.split(begin, 1)
+        text = before + block + rest.split(end, 1)[1]
+    else:
+        text = f"{text.rstrip()}\n\n{block}\n" if text else f"{block}\n"
+    document.write_text(text)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--log-root", type=Path, default=Path("runs/paper"))
+    parser.add_argument("--envs", nargs="+", default=list(FRAMES), choices=list(FRAMES))
+    parser.add_argument("--methods", nargs="+", default=list(runs.METHOD_TITLES), choices=list(runs.METHOD_TITLES))
+    parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
+    parser.add_argument("--frames", type=float, help="frames per run (default: 1e6 on either environment)")
+    parser.add_argument("--curriculum", nargs=2, type=float, metavar=("START", "HOLD_FRAMES"),
+                        help="VisNav-Real-v0 curriculum: tau held at START for HOLD_FRAMES, then linear to 1 at the "
+                             "end (the files': 0.3 rising from the start); runs are labelled <method>-tau<START>")
+    parser.add_argument("--eval-episodes", type=int, default=1000)
+    parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
+    parser.add_argument("--section", default="paper", help="name of the generated block in the results file")
+    parser.add_argument("--results", type=Path, default=Path("docs/RESULTS.md"))
+    parser.add_argument("--threads", type=int, default=1,
+                        help="torch threads (training: rl-zoo3 --num-threads; evaluation runs one env, batch 1)")
+    args = parser.parse_args()
+    th.set_num_threads(args.threads)
+
+    figures = args.results.parent / "results"
+    figures.mkdir(parents=True, exist_ok=True)
+    hyperparams, suffix = {}, ""
+    if args.curriculum:
+        start, hold = args.curriculum
+        curriculum = {"start": start, "end": 1.0, "ramp_start_frames": int(hold)}
+        hyperparams = {"callback": [{"sb3_aux.common.callbacks.CurriculumCallback": curriculum}]}
+        suffix = f"-tau{start:g}"
+    generated = []
+    for env_id in args.envs:
+        frames = int(args.frames or FRAMES[env_id])
+        env_hyperparams = hyperparams if env_id == "VisNav-Real-v0" else {}
+        plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=env_hyperparams,
+                         env_kwargs={}, eval_episodes=args.eval_episodes, train_args=("--num-threads", str(args.threads)))
+        by_method = {}
+        for method in args.methods:
+            label = method + (suffix if env_hyperparams else "")
+            if args.report_only:
+                found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id) if r.finished and r.frames == frames}
+                by_method[method] = [found[seed] for seed in args.seeds if seed in found]
+            else:
+                by_method[method] = plan.train_or_load(label, env_id, method=method)
+        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent)
+    replace_generated(args.results, args.section, "\n".join(generated))
+    print(f"wrote {args.results} and {figures}/")
+
+
+if __name__ == "__main__":
+    main()
