@@ -72,7 +72,8 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
     if not trained:
         return [*lines, "No finished runs yet.", ""]
     lines += ["Runs: " + ", ".join(f"{runs.METHOD_TITLES[m]} seeds {[r.seed for r in g]} "
-                                   f"({g[0].frames:,} frames, `{g[0].path.parent.parent}`)" for m, g in trained.items()), ""]
+                                   f"({', '.join(f'{r.trained_frames:,}' for r in g)} frames, `{g[0].path.parent.parent}`)"
+                                   for m, g in trained.items()), ""]
     for name, group in (("main", MAIN_METHODS), ("ablations", ABLATIONS)):
         chosen = {runs.METHOD_TITLES[m]: runs.aggregate_runs(trained[m], plan.window) for m in group if m in trained}
         if not chosen:
@@ -124,6 +125,8 @@ def main() -> None:
                              "end (the files': 0.3 rising from the start); runs are labelled <method>-tau<START>")
     parser.add_argument("--eval-episodes", type=int, default=1000)
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
+    parser.add_argument("--include-stopped", action="store_true",
+                        help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
     parser.add_argument("--section", default="paper", help="name of the generated block in the results file")
     parser.add_argument("--results", type=Path, default=Path("docs/RESULTS.md"))
     parser.add_argument("--threads", type=int, default=1,
@@ -149,7 +152,8 @@ def main() -> None:
         for method in args.methods:
             label = method + (suffix if env_hyperparams else "")
             if args.report_only:
-                found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id) if r.finished and r.frames == frames}
+                found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id)
+                         if r.frames == frames and (r.finished or (args.include_stopped and r.trained_frames))}
                 by_method[method] = [found[seed] for seed in args.seeds if seed in found]
             else:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
