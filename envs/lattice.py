@@ -142,9 +142,11 @@ class GoalDistances:
         self.moves = moves
         self.farthest = int(moves.max())
         order = np.argsort(moves, kind="stable")
-        self._starts = order[moves[order] >= 1].tolist()
+        sorted_moves = moves[order]
+        is_start = sorted_moves >= 1
+        self._starts = order[is_start].tolist()
         # _within[k]: how many starts lie at most k moves away (entries 0..farthest).
-        self._within = np.searchsorted(moves[order][moves[order] >= 1], np.arange(self.farthest + 1), side="right").tolist()
+        self._within = np.searchsorted(sorted_moves[is_start], np.arange(self.farthest + 1), side="right").tolist()
 
     def start_state(self, bound: int, uniform: float) -> int:
         """The start at ``uniform`` in [0, 1) among those at most ``bound`` (>= 1) moves away."""
