@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import warnings
 
 import gymnasium as gym
@@ -169,6 +170,17 @@ def test_curriculum_bounds_the_start_distance(a2cvn_file):
     env.set_complexity(1.0)
     lengths = [env.reset(seed=seed)[1]["shortest_path_length"] for seed in range(40)]
     assert max(lengths) > 6
+
+
+def test_info_deep_copy_shares_immutables_and_copies_what_wrappers_add(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0)
+    _, info = env.reset(seed=0)
+    info["terminal_observation"] = {"image": np.zeros(3)}  # as SB3's DummyVecEnv adds it
+    copied = copy.deepcopy(info)
+    assert copied.keys() == info.keys() and copied["position"] is info["position"]
+    assert copied["terminal_observation"]["image"] is not info["terminal_observation"]["image"]
+    info["terminal_observation"]["image"][0] = 1.0
+    assert copied["terminal_observation"]["image"][0] == 0.0
 
 
 def test_start_draws_cover_exactly_the_states_within_the_bound():
