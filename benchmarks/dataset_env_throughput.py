@@ -13,7 +13,6 @@ copies of one observation and info of the same spaces and keys: DummyVecEnv's ow
 from __future__ import annotations
 
 import argparse
-import copy
 import tempfile
 import time
 from pathlib import Path
@@ -24,6 +23,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_aux.envs.dataset_env import DatasetNavEnv
 from sb3_aux.envs.dataset_format import write_dataset
+from sb3_aux.envs.nav_env import Observation, StepInfo
 
 N_ENVS = 16
 
@@ -47,7 +47,7 @@ class NullEnv(gym.Env):
         self._observation, self._info = real.reset(seed=0)
 
     def _copies(self):
-        return {key: value.copy() for key, value in self._observation.items()}, copy.copy(self._info)
+        return Observation({key: value.copy() for key, value in self._observation.items()}), StepInfo(self._info)
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -85,7 +85,7 @@ def vec_env_rate(make_env, steps: int, n_actions: int = 5) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dataset", type=Path, help="compiled .hdf5 file (default: a synthetic one)")
-    parser.add_argument("--steps", type=int, default=20_000, help="env steps per measurement")
+    parser.add_argument("--steps", type=int, default=100_000, help="env steps per measurement")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         path = args.dataset or synthetic_dataset(Path(folder))

@@ -85,6 +85,18 @@ class StepInfo(dict):
         )
 
 
+class Observation(dict):
+    """The observation of every step: a plain dict of fresh arrays whose deep copy copies them directly.
+
+    SB3's DummyVecEnv deep-copies the last observation of every finished episode (it rides in
+    ``info["terminal_observation"]``); the generic deep copy of five arrays cost more than a
+    whole step of the dataset environment.
+    """
+
+    def __deepcopy__(self, memo: dict) -> Observation:
+        return Observation({key: value.copy() for key, value in self.items()})
+
+
 class LatticeNavEnv(gym.Env):
     """Target-driven navigation on a 0.2 m lattice with 4 headings (docs/ENVIRONMENTS.md).
 
@@ -210,13 +222,13 @@ class LatticeNavEnv(gym.Env):
         self._current_image = image
         # Fresh arrays every call: users keep what they are given, and gymnasium's checker
         # requires that no two observations share memory.
-        return {
+        return Observation({
             "image": image.copy(),
             "goal": self._goal_image.copy(),
             "depth": depth.copy(),
             "last_action": last_action.copy(),
             "last_reward": np.array([last_reward], dtype=np.float32),
-        }
+        })
 
     def _info(self, collided: bool, success: bool) -> StepInfo:
         position = self.graph.pose(self.state)

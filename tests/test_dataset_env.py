@@ -183,6 +183,16 @@ def test_info_deep_copy_shares_immutables_and_copies_what_wrappers_add(a2cvn_fil
     assert copied["terminal_observation"]["image"][0] == 0.0
 
 
+def test_observation_deep_copy_is_independent_and_keeps_its_type(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0)
+    observation, _ = env.reset(seed=0)
+    copied = copy.deepcopy({"terminal_observation": observation})["terminal_observation"]
+    assert type(copied) is type(observation) and copied.keys() == observation.keys()
+    for key, value in observation.items():
+        assert np.array_equal(copied[key], value) and not np.shares_memory(copied[key], value)
+    assert env.observation_space.contains(copied)
+
+
 def test_start_draws_cover_exactly_the_states_within_the_bound():
     # states: 0 at the goal, 4 unreachable; the rest 1, 2, 2, 3 moves away.
     table = GoalDistances(np.array([0, 1, 2, 2, -1, 3]))
