@@ -29,7 +29,7 @@ from sb3_aux.envs.augmentation import Augmenter
 from sb3_aux.envs.dataset_format import load_dataset, open_dataset_file, resolution_groups
 from sb3_aux.envs.house_map import MapFrame, draw_episode
 from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, GoalDistances, LatticeGraph
-from sb3_aux.envs.nav_env import MAX_DEPTH, LatticeNavEnv
+from sb3_aux.envs.nav_env import MAX_DEPTH, WRONG_TERMINATE_REWARD, LatticeNavEnv
 
 MAP_PIXELS_PER_METRE = 80
 """Scale of :func:`coverage_map` pictures (16 pixels per 0.2 m cell)."""
@@ -133,6 +133,8 @@ class DatasetNavEnv(LatticeNavEnv):
     :param resolution: image side R in pixels; a file without an ``RxR`` group is resized on load.
     :param complexity: curriculum bound in [0, 1] on the start-to-goal shortest path.
     :param render_mode: ``None`` or ``"rgb_array"``.
+    :param wrong_terminate_reward: reward of a terminate away from the goal, in [-1, 0]
+        (the paper's -0.1; A2C-VN used 0).
     :param verbose: 1 prints which dataset is used (once per process and file), 0 is silent.
     """
 
@@ -144,8 +146,11 @@ class DatasetNavEnv(LatticeNavEnv):
         complexity: float = 1.0,
         render_mode: str | None = None,
         verbose: int = 1,
+        wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
     ):
-        super().__init__(resolution=resolution, complexity=complexity, render_mode=render_mode)
+        super().__init__(
+            resolution=resolution, complexity=complexity, render_mode=render_mode, wrong_terminate_reward=wrong_terminate_reward
+        )
         if dataset_path is None:
             from sb3_aux.envs.dataset_tools import default_dataset_path  # imports pybullet: only when needed
 

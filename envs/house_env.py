@@ -10,7 +10,7 @@ from sb3_aux.envs.house_layout import EVALUATION_SEEDS, N_STANDARD_HOUSES, House
 from sb3_aux.envs.house_map import draw_episode, draw_house, house_frame
 from sb3_aux.envs.house_scene import RENDERERS, HouseScene
 from sb3_aux.envs.lattice import HEADING_YAWS, N_HEADINGS, LatticeGraph
-from sb3_aux.envs.nav_env import MAX_DEPTH, LatticeNavEnv
+from sb3_aux.envs.nav_env import MAX_DEPTH, WRONG_TERMINATE_REWARD, LatticeNavEnv
 
 GOAL_VIEW_DISTANCE = 1.0
 """A goal pose faces furniture or a wall decoration at most this far away (m)."""
@@ -59,6 +59,8 @@ class HouseNavEnv(LatticeNavEnv):
     :param renderer: "tiny" (TinyRenderer on the CPU) or "egl" (OpenGL, for machines with a GPU).
     :param render_cache_mb: memory bound of the per-house cache of rendered views.
     :param render_mode: ``None`` or "rgb_array" (observation | goal | top-down map).
+    :param wrong_terminate_reward: reward of a terminate away from the goal, in [-1, 0]
+        (the paper's -0.1; A2C-VN used 0).
     """
 
     def __init__(
@@ -71,8 +73,11 @@ class HouseNavEnv(LatticeNavEnv):
         renderer: str = "tiny",
         render_cache_mb: float = 64.0,
         render_mode: str | None = None,
+        wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
     ):
-        super().__init__(resolution=resolution, complexity=complexity, render_mode=render_mode)
+        super().__init__(
+            resolution=resolution, complexity=complexity, render_mode=render_mode, wrong_terminate_reward=wrong_terminate_reward
+        )
         if house_seed is not None and (isinstance(house_seed, bool) or not isinstance(house_seed, (int, np.integer)) or house_seed < 0):
             raise ValueError(f"house_seed must be None or a non-negative int, got {house_seed!r}.")
         if house_split not in HOUSE_SPLITS:

@@ -39,6 +39,14 @@ def check_resolution(resolution: int) -> int:
     return int(resolution)
 
 
+def check_wrong_terminate_reward(reward: float) -> float:
+    if isinstance(reward, bool) or not isinstance(reward, (int, float, np.integer, np.floating)) or not -1.0 <= reward <= 0.0:
+        raise ValueError(
+            f"wrong_terminate_reward must be a number in [-1, 0] (the paper's -0.1; A2C-VN's 0), got {reward!r}."
+        )
+    return float(reward)
+
+
 def check_complexity(complexity: float) -> float:
     if not 0.0 <= float(complexity) <= 1.0:
         raise ValueError(f"complexity must lie in [0, 1] (1 = no curriculum bound), got {complexity!r}.")
@@ -103,6 +111,8 @@ class LatticeNavEnv(gym.Env):
     :param resolution: side H = W of the image observations in pixels.
     :param complexity: curriculum bound tau in [0, 1] on the start-to-goal shortest path.
     :param render_mode: ``None`` or ``"rgb_array"``.
+    :param wrong_terminate_reward: reward of a terminate away from the goal, in [-1, 0]
+        (the paper's -0.1; A2C-VN used 0).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
@@ -113,13 +123,20 @@ class LatticeNavEnv(gym.Env):
 
     _DISTANCE_CACHE_SIZE = 256
 
-    def __init__(self, resolution: int = 84, complexity: float = 1.0, render_mode: str | None = None):
+    def __init__(
+        self,
+        resolution: int = 84,
+        complexity: float = 1.0,
+        render_mode: str | None = None,
+        wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
+    ):
         super().__init__()
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}.")
         self.resolution = check_resolution(resolution)
         self.complexity = check_complexity(complexity)
         self.render_mode = render_mode
+        self.wrong_terminate_reward = check_wrong_terminate_reward(wrong_terminate_reward)
         self.observation_space = navigation_observation_space(self.resolution)
         self.action_space = spaces.Discrete(N_ACTIONS)
         self._distance_cache: dict[int, GoalDistances] = {}
@@ -206,7 +223,7 @@ class LatticeNavEnv(gym.Env):
         if action == TERMINATE:
             terminated = True
             success = bool(self._goal_distances[self.state] == 0)
-            reward = SUCCESS_REWARD if success else WRONG_TERMINATE_REWARD
+            reward = SUCCESS_REWARD if success else self.wrong_terminate_reward
         else:
             next_state = int(self.graph.transitions[self.state, action])
             if action in (FORWARD, BACKWARD):

@@ -131,6 +131,18 @@ def test_terminate_succeeds_within_0_3_m_with_the_goal_heading(env, cell, headin
     assert reward == (1.0 if success else -0.1)
 
 
+def test_wrong_terminate_reward_is_configurable_and_checked(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0, wrong_terminate_reward=0.0)  # A2C-VN's reward
+    start_at(env, (2, 0), 2, goal=(0, 0, 2))
+    _, reward, terminated, _, info = env.step(TERMINATE)
+    assert (reward, terminated, info["success"]) == (0.0, True, False)
+    start_at(env, (0, 0), 2, goal=(0, 0, 2))
+    assert env.step(TERMINATE)[1] == 1.0
+    for bad in (0.5, -2.0, "0", True):
+        with pytest.raises(ValueError, match="wrong_terminate_reward must be a number in"):
+            DatasetNavEnv(a2cvn_file, augment=False, verbose=0, wrong_terminate_reward=bad)
+
+
 def test_each_step_shows_one_of_the_images_stored_for_the_state(env):
     cell, heading = (3, 1), 0  # 3 stored images
     assert images_per_slot(*cell, heading) == 3
