@@ -51,21 +51,22 @@ def markdown_table(table: pd.DataFrame, digits: int = 3) -> str:
     return "\n".join(lines)
 
 
-def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict) -> NavigationMetrics:
+def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> NavigationMetrics:
     """:func:`sb3_aux.runs.evaluate_run`, its episodes kept in the run directory: a report re-run
     (or a notebook) reuses them instead of replaying 1000 episodes."""
     settings = "-".join(f"{key}={value}" for key, value in sorted(env_kwargs.items()))
-    path = run.path / f"evaluation_n{n_episodes}_seed{seed}{'_' + settings if settings else ''}.csv"
+    batch = f"_envs{n_envs}" if n_envs > 1 else ""  # a stochastic policy's samples depend on the batch
+    path = run.path / f"evaluation_n{n_episodes}_seed{seed}{batch}{'_' + settings if settings else ''}.csv"
     if path.is_file():
         rows = pd.read_csv(path).drop(columns="spl").to_dict("records")
         return NavigationMetrics(tuple(EpisodeResult(**row) for row in rows))
-    metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs)
+    metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs, n_envs=n_envs)
     pd.DataFrame(metrics.episode_rows()).to_csv(path, index=False)
     return metrics
 
 
 def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
-                figures: Path, docs: Path) -> list[str]:
+                figures: Path, docs: Path, eval_envs: int) -> list[str]:
     """Markdown (tables, figure links) for one environment; writes its figures."""
     lines = [f"### {env_id}", ""]
     trained = {m: group for m, group in by_method.items() if group}
@@ -85,14 +86,15 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
 
     evaluation_kwargs = EVALUATION_ENV_KWARGS[env_id]
     results: dict[str, NavigationMetrics | list[NavigationMetrics]] = {
-        runs.METHOD_TITLES[m]: [cached_evaluation(run, plan.eval_episodes, plan.eval_seed, evaluation_kwargs) for run in group]
+        runs.METHOD_TITLES[m]: [cached_evaluation(run, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, eval_envs)
+                                   for run in group]
         for m, group in trained.items()
     }
-    results.update(runs.evaluate_references(env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs))
+    results.update(runs.evaluate_references(env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, eval_envs))
     table = runs.metrics_table(results)
     table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
     lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "
-              f"policy; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
+              f"policy, {eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
 
     thresholds = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, SUCCESS_THRESHOLD, plan.window)
     lines += [f"Frames until the training success rate (last {plan.window} episodes) first reaches {SUCCESS_THRESHOLD} "
@@ -124,13 +126,14 @@ def main() -> None:
                         help="VisNav-Real-v0 curriculum: tau held at START for HOLD_FRAMES, then linear to 1 at the "
                              "end (the files': 0.3 rising from the start); runs are labelled <method>-tau<START>")
     parser.add_argument("--eval-episodes", type=int, default=1000)
+    parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
     parser.add_argument("--section", default="paper", help="name of the generated block in the results file")
     parser.add_argument("--results", type=Path, default=Path("docs/RESULTS.md"))
     parser.add_argument("--threads", type=int, default=1,
-                        help="torch threads (training: rl-zoo3 --num-threads; evaluation runs one env, batch 1)")
+                        help="torch threads (training: rl-zoo3 --num-threads; evaluation)")
     args = parser.parse_args()
     th.set_num_threads(args.threads)
 
@@ -157,7 +160,7 @@ def main() -> None:
                 by_method[method] = [found[seed] for seed in args.seeds if seed in found]
             else:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
-        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent)
+        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.eval_envs)
     replace_generated(args.results, args.section, "\n".join(generated))
     print(f"wrote {args.results} and {figures}/")
 

@@ -34,8 +34,10 @@ class ShortestPathAgent:
     move table (``shortest_path_action`` of :class:`~sb3_aux.envs.nav_env.LatticeNavEnv`), so
     it succeeds in every episode and takes ``info["shortest_path_length"]`` actions.
 
-    :param env: the environment it acts in: a gymnasium env (wrapped or not) or an SB3 VecEnv of
-        sb3-aux envs (queried with ``env_method``, so it works with subprocess VecEnvs too).
+    :param env: the environment it acts in: a gymnasium env (wrapped or not), a list of them (one
+        per row of the observation batch, as :func:`~sb3_aux.evaluation.evaluate_navigation`
+        plays them) or an SB3 VecEnv of sb3-aux envs (queried with ``env_method``, so it works
+        with subprocess VecEnvs too).
     """
 
     def __init__(self, env: Any):
@@ -50,6 +52,8 @@ class ShortestPathAgent:
     ) -> tuple[np.ndarray, Any]:
         if hasattr(self.env, "env_method"):  # a VecEnv
             actions = np.asarray(self.env.env_method("shortest_path_action"), dtype=np.int64)
+        elif isinstance(self.env, (list, tuple)):  # the envs of a batched evaluation, in batch order
+            actions = np.asarray([env.unwrapped.shortest_path_action() for env in self.env], dtype=np.int64)
         else:
             actions = np.asarray(self.env.unwrapped.shortest_path_action(), dtype=np.int64)
         return _shaped(actions, _batch_size(observation)), state

@@ -2,7 +2,8 @@
 
 Episode ``k`` of an evaluation with ``seed=s`` starts with ``env.reset(seed=s + k)``, so two
 models (or a model and a reference agent) evaluated with the same ``seed`` and ``n_episodes``
-on the same environment meet exactly the same goals and starts.
+on the same environment meet exactly the same goals and starts, however many environments
+play the list at once.
 
 Definitions (one value per episode, then the mean over episodes):
 
@@ -108,13 +109,18 @@ class NavigationMetrics:
         return [{**dataclasses.asdict(e), "spl": e.spl} for e in self.episodes]
 
 
-def _check_single_env(env: Any) -> gym.Env:
-    if hasattr(env, "env_method") or not isinstance(env, gym.Env):
-        raise TypeError(
-            f"evaluate_navigation needs one gymnasium environment, got {type(env).__name__}; "
-            "build it with gym.make(env_id, **env_kwargs) (not a VecEnv)."
-        )
-    return env
+def _check_envs(env: Any) -> list[gym.Env]:
+    envs = list(env) if isinstance(env, (list, tuple)) else [env]
+    for one in envs:
+        if hasattr(one, "env_method") or not isinstance(one, gym.Env):
+            raise TypeError(
+                f"evaluate_navigation needs a gymnasium environment or a list of them, got {type(one).__name__}; "
+                "build each with gym.make(env_id, **env_kwargs) (not a VecEnv: its automatic resets "
+                "would break the fixed task list)."
+            )
+    if not envs:
+        raise ValueError("evaluate_navigation got an empty list of environments.")
+    return envs
 
 
 def _check_spaces(model_or_agent: Any, env: gym.Env) -> None:
@@ -132,72 +138,105 @@ def _check_spaces(model_or_agent: Any, env: gym.Env) -> None:
             )
 
 
-def run_episode(
-    model_or_agent: Predictor, env: gym.Env, reset_seed: int, deterministic: bool, episode: int = 0
-) -> EpisodeResult:
-    """One episode from ``env.reset(seed=reset_seed)`` until termination or the time limit.
+@dataclasses.dataclass
+class _Slot:
+    """One environment of a lockstep evaluation and the episode it is playing."""
 
-    The recurrent state is handled as sb3-contrib's ``RecurrentPPO`` evaluation does: ``state``
-    starts as None, ``episode_start`` is True at the first step only (the policy resets its LSTM
-    state there), and the state returned by ``predict`` goes into the next call.
+    env: gym.Env
+    observation: dict[str, np.ndarray] | None = None
+    episode: int | None = None
+    """Index in the task list; None once the list is used up."""
+    length: int = 0
+    shortest_path_length: int = 0
+
+
+def _play(
+    model_or_agent: Predictor, envs: list[gym.Env], n_episodes: int, seed: int, deterministic: bool
+) -> list[EpisodeResult]:
+    """Episodes ``0..n_episodes-1`` of the task list, each env taking the next one when it finishes.
+
+    All envs step in lockstep, one batched ``predict`` per step. The recurrent state is handled
+    as sb3-contrib's evaluation does: ``state`` starts as None, ``episode_start`` is True at the
+    first step of each env's episode (the policy resets that env's LSTM state), and the state
+    ``predict`` returns goes into the next call. Envs whose task list is used up keep feeding
+    their last observation, and their actions are dropped.
     """
-    observation, info = env.reset(seed=reset_seed)
-    shortest_path_length = int(info["shortest_path_length"])
+    slots = [_Slot(env) for env in envs]
+    next_episode = 0
+    results: list[EpisodeResult] = []
+
+    def begin(slot: _Slot) -> None:
+        nonlocal next_episode
+        if next_episode >= n_episodes:
+            slot.episode = None
+            return
+        slot.episode, next_episode = next_episode, next_episode + 1
+        slot.observation, info = slot.env.reset(seed=seed + slot.episode)
+        slot.length, slot.shortest_path_length = 0, int(info["shortest_path_length"])
+
+    for slot in slots:
+        begin(slot)
     state = None
-    episode_start = np.ones((1,), dtype=bool)
-    length = 0
-    while True:
-        action, state = model_or_agent.predict(
-            observation, state=state, episode_start=episode_start, deterministic=deterministic
-        )
-        observation, _, terminated, truncated, info = env.step(int(np.asarray(action).item()))
-        episode_start = np.zeros((1,), dtype=bool)
-        length += 1
-        if terminated or truncated:
-            return EpisodeResult(
-                episode=episode,
-                reset_seed=reset_seed,
-                success=bool(info["success"]),
-                length=length,
-                traveled_distance=float(info["traveled_distance"]),
-                final_distance_to_goal=float(info["distance_to_goal"]),
-                shortest_path_length=shortest_path_length,
-                truncated=bool(truncated and not terminated),
-            )
+    episode_start = np.ones((len(slots),), dtype=bool)
+    while any(slot.episode is not None for slot in slots):
+        batch = {key: np.stack([slot.observation[key] for slot in slots]) for key in slots[0].observation}
+        actions, state = model_or_agent.predict(batch, state=state, episode_start=episode_start, deterministic=deterministic)
+        actions = np.asarray(actions).reshape(len(slots))
+        episode_start = np.zeros((len(slots),), dtype=bool)
+        for index, slot in enumerate(slots):
+            if slot.episode is None:
+                continue
+            slot.observation, _, terminated, truncated, info = slot.env.step(int(actions[index]))
+            slot.length += 1
+            if terminated or truncated:
+                results.append(
+                    EpisodeResult(
+                        episode=slot.episode,
+                        reset_seed=seed + slot.episode,
+                        success=bool(info["success"]),
+                        length=slot.length,
+                        traveled_distance=float(info["traveled_distance"]),
+                        final_distance_to_goal=float(info["distance_to_goal"]),
+                        shortest_path_length=slot.shortest_path_length,
+                        truncated=bool(truncated and not terminated),
+                    )
+                )
+                begin(slot)
+                episode_start[index] = True
+    return sorted(results, key=lambda result: result.episode)
 
 
 def evaluate_navigation(
     model_or_agent: Predictor,
-    env: gym.Env,
+    env: gym.Env | Sequence[gym.Env],
     n_episodes: int = 1000,
     seed: int = 0,
     deterministic: bool = False,
 ) -> NavigationMetrics:
-    """Run ``n_episodes`` episodes, episode ``k`` from ``env.reset(seed=seed + k)``; return the metrics.
+    """Run ``n_episodes`` episodes, episode ``k`` from ``reset(seed=seed + k)``; return the metrics.
 
     :param model_or_agent: anything with SB3's ``predict(obs, state, episode_start,
         deterministic)``: an SB3 / sb3-contrib model (recurrent ones included), ``AuxA2C``, or
-        :class:`~sb3_aux.envs.agents.ShortestPathAgent` (built on this ``env``) /
+        :class:`~sb3_aux.envs.agents.ShortestPathAgent` (built on the same env or list) /
         :class:`~sb3_aux.envs.agents.RandomAgent`
-    :param env: one sb3-aux environment from ``gym.make`` (its time limit ends long episodes)
+    :param env: one sb3-aux environment from ``gym.make`` (its time limit ends long episodes), or
+        a list of them to play several episodes at once with batched predictions (much faster
+        for a model; the task list is the same, though a stochastic model's samples, and so its
+        episodes, depend on how many envs share the batch)
     :param n_episodes: episodes to run (the paper: 1000)
     :param seed: seed of the task list (and, for a stochastic SB3 model, of torch's sampling)
     :param deterministic: greedy actions; A2C-VN evaluated the stochastic policy (the default)
     """
-    env = _check_single_env(env)
+    envs = _check_envs(env)
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be at least 1, got {n_episodes}.")
-    _check_spaces(model_or_agent, env)
+    _check_spaces(model_or_agent, envs[0])
     if hasattr(model_or_agent, "set_random_seed") and hasattr(model_or_agent, "policy"):
         # Seeds torch too, so a stochastic policy's samples repeat from one run to the next.
         from stable_baselines3.common.utils import set_random_seed
 
         set_random_seed(seed)
-    episodes = tuple(
-        run_episode(model_or_agent, env, reset_seed=seed + k, deterministic=deterministic, episode=k)
-        for k in range(n_episodes)
-    )
-    return NavigationMetrics(episodes)
+    return NavigationMetrics(tuple(_play(model_or_agent, envs, n_episodes, seed, deterministic)))
 
 
 def format_metrics_table(rows: dict[str, NavigationMetrics]) -> str:

@@ -31,6 +31,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     evaluate.add_argument("-n", "--n-episodes", type=int, default=1000, help="episodes (default 1000, as the paper)")
     evaluate.add_argument("--seed", type=int, default=0, help="episode k resets with seed + k (default 0)")
     evaluate.add_argument("--deterministic", action="store_true", help="greedy actions (default: sample, as A2C-VN)")
+    evaluate.add_argument("--n-envs", type=int, default=1,
+                          help="environments playing the task list at once, with batched predictions (much faster "
+                               "for a model; a stochastic model's episodes depend on it; default 1)")
     evaluate.add_argument("--env-kwargs", default="{}", help='environment keywords as JSON, e.g. \'{"dataset_path": "room.hdf5"}\'')
     evaluate.add_argument("--device", default="cpu", help="torch device of the model (default cpu)")
     evaluate.add_argument("--out", help="write PREFIX.csv (one row per episode) and PREFIX.json (the metrics)")
@@ -65,8 +68,8 @@ def load_model(path: str, algo: str, device: str) -> Predictor:
     return ALGOS[algo].load(path, device=device)
 
 
-def reference_agent(name: str, env: gym.Env, seed: int) -> Predictor:
-    """The reference agent ``name`` (a key of :data:`REFERENCE_AGENTS`) acting in ``env``."""
+def reference_agent(name: str, env: gym.Env | list[gym.Env], seed: int) -> Predictor:
+    """The reference agent ``name`` (a key of :data:`REFERENCE_AGENTS`) acting in ``env`` (or these envs)."""
     return ShortestPathAgent(env) if name == "shortest_path" else RandomAgent(seed)
 
 
@@ -93,27 +96,31 @@ def run_evaluate(args: argparse.Namespace) -> int:
 
     if args.n_episodes < 1:
         raise ValueError(f"-n must be at least 1, got {args.n_episodes}")
+    if args.n_envs < 1:
+        raise ValueError(f"--n-envs must be at least 1, got {args.n_envs}")
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     if args.env not in gym.registry:
         raise ValueError(f"unknown environment id {args.env!r}; sb3-aux registers VisNav-House-v0 and VisNav-Real-v0")
     model = load_model(args.model, args.algo, args.device) if args.model else None  # before a slow env build
-    env = gym.make(args.env, **env_kwargs)
+    envs = [gym.make(args.env, **env_kwargs) for _ in range(args.n_envs)]
     if model is not None:
         sources = {Path(args.model).stem: model}
     else:
-        sources = {REFERENCE_AGENTS[args.agent]: reference_agent(args.agent, env, args.seed)}
+        sources = {REFERENCE_AGENTS[args.agent]: reference_agent(args.agent, envs, args.seed)}
     if args.references:
         for name, title in REFERENCE_AGENTS.items():
-            sources.setdefault(title, reference_agent(name, env, args.seed))
+            sources.setdefault(title, reference_agent(name, envs, args.seed))
     rows = {
-        name: evaluate_navigation(source, env, n_episodes=args.n_episodes, seed=args.seed, deterministic=args.deterministic)
+        name: evaluate_navigation(source, envs, n_episodes=args.n_episodes, seed=args.seed, deterministic=args.deterministic)
         for name, source in sources.items()
     }
-    env.close()
+    for env in envs:
+        env.close()
     print(format_metrics_table(rows))
     if args.out:
         settings = {"env": args.env, "env_kwargs": env_kwargs, "model": args.model, "agent": args.agent,
-                    "n_episodes": args.n_episodes, "seed": args.seed, "deterministic": args.deterministic}
+                    "n_episodes": args.n_episodes, "seed": args.seed, "deterministic": args.deterministic,
+                    "n_envs": args.n_envs}
         for path in write_results(args.out, rows, settings):
             print(f"wrote {path}")
     return 0

@@ -34,7 +34,7 @@ import math
 import os
 import shlex
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -388,29 +388,39 @@ def evaluate_run(
     env_kwargs: Mapping[str, Any] | None = None,
     deterministic: bool = False,
     device: str = "cpu",
+    n_envs: int = 1,
 ) -> NavigationMetrics:
     """:func:`~sb3_aux.evaluation.evaluate_navigation` of the run's saved model on its environment,
-    built with the run's ``--env-kwargs`` updated by ``env_kwargs``."""
+    built with the run's ``--env-kwargs`` updated by ``env_kwargs``.
+
+    :param n_envs: environments playing the task list at once (batched predictions)
+    """
     model = load_model(str(run.model_path), run.algo, device)
-    env = gym.make(run.env_id, **{**run.env_kwargs, **(env_kwargs or {})})
-    try:
-        return evaluate_navigation(model, env, n_episodes=n_episodes, seed=seed, deterministic=deterministic)
-    finally:
-        env.close()
+    with _made_envs(run.env_id, {**run.env_kwargs, **(env_kwargs or {})}, n_envs) as envs:
+        return evaluate_navigation(model, envs, n_episodes=n_episodes, seed=seed, deterministic=deterministic)
 
 
 def evaluate_references(
-    env_id: str, n_episodes: int, seed: int = 0, env_kwargs: Mapping[str, Any] | None = None
+    env_id: str, n_episodes: int, seed: int = 0, env_kwargs: Mapping[str, Any] | None = None, n_envs: int = 1
 ) -> dict[str, NavigationMetrics]:
     """The shortest-path and random rows (``sb3_aux.envs.agents``) on the same task list."""
-    env = gym.make(env_id, **(env_kwargs or {}))
-    try:
+    with _made_envs(env_id, dict(env_kwargs or {}), n_envs) as envs:
         return {
-            title: evaluate_navigation(reference_agent(name, env, seed), env, n_episodes=n_episodes, seed=seed)
+            title: evaluate_navigation(reference_agent(name, envs, seed), envs, n_episodes=n_episodes, seed=seed)
             for name, title in REFERENCE_AGENTS.items()
         }
+
+
+@contextlib.contextmanager
+def _made_envs(env_id: str, env_kwargs: dict[str, Any], n_envs: int) -> Iterator[list[gym.Env]]:
+    if n_envs < 1:
+        raise ValueError(f"n_envs must be at least 1, got {n_envs}.")
+    envs = [gym.make(env_id, **env_kwargs) for _ in range(n_envs)]
+    try:
+        yield envs
     finally:
-        env.close()
+        for env in envs:
+            env.close()
 
 
 def metrics_table(results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]]) -> pd.DataFrame:

@@ -113,12 +113,34 @@ def test_recurrent_state_is_carried_and_reset_per_episode(big_room):
     env = make_env(big_room)
     metrics = evaluate_navigation(agent, env, n_episodes=3, seed=0)
     calls_per_episode = [e.length for e in metrics.episodes]
+    assert agent.calls[0] == (None, True)
     index = 0
     for length in calls_per_episode:
-        assert agent.calls[index] == (None, True)  # fresh state, episode start
+        if index:  # sb3-contrib's convention: the state goes on, episode_start tells the policy to reset it
+            assert agent.calls[index] == (("state", index), True)
         for step in range(1, length):
             assert agent.calls[index + step] == (("state", index + step), False)  # the state it returned
         index += length
+    assert len(agent.calls) == index
+
+
+def test_batched_evaluation_plays_the_same_task_list(big_room):
+    envs = [make_env(big_room) for _ in range(3)]
+    metrics = evaluate_navigation(ShortestPathAgent(envs), envs, n_episodes=N_EPISODES, seed=3)
+    infos = start_infos(big_room, N_EPISODES, seed=3)
+    assert [e.episode for e in metrics.episodes] == list(range(N_EPISODES))
+    assert [e.shortest_path_length for e in metrics.episodes] == [i["shortest_path_length"] for i in infos]
+    assert metrics.SR == 1.0 and metrics.SPL == 1.0
+
+
+def test_batched_greedy_model_matches_one_env_at_a_time(big_room):
+    # Any mix-up of LSTM states between the batch's rows, or a state not reset when a row starts
+    # a new episode, changes the greedy actions of some episode.
+    model = small_learner(big_room, aux_tasks="paac", n_envs=1)
+    one = evaluate_navigation(model, make_env(big_room, max_episode_steps=30), n_episodes=8, seed=0, deterministic=True)
+    envs = [make_env(big_room, max_episode_steps=30) for _ in range(3)]
+    batched = evaluate_navigation(model, envs, n_episodes=8, seed=0, deterministic=True)
+    assert batched.episodes == one.episodes
 
 
 def test_recurrent_auxa2c_model_is_reproducible(big_room):

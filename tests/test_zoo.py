@@ -102,13 +102,14 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     capsys.readouterr()
     assert main([
         "evaluate", "--env", "VisNav-Real-v0", "--model", str(run / "VisNav-Real-v0.zip"), "-n", "3", "--references",
-        "--env-kwargs", json.dumps({**room_env_kwargs(room_dataset), "max_episode_steps": 20}), "--out", str(out),
+        "--n-envs", "2", "--env-kwargs", json.dumps({**room_env_kwargs(room_dataset), "max_episode_steps": 20}), "--out", str(out),
     ]) == 0
     table = capsys.readouterr().out
     assert "Shortest path" in table and "Random" in table and "VisNav-Real-v0" in table
     summary = json.loads(out.with_suffix(".json").read_text())
     assert set(summary["metrics"]) == {"VisNav-Real-v0", "Shortest path", "Random"}
     assert summary["metrics"]["Shortest path"]["SR"] == 1.0 and summary["metrics"]["Shortest path"]["SPL"] == 1.0
+    assert summary["n_envs"] == 2
     assert len(out.with_suffix(".csv").read_text().splitlines()) == 1 + 3 * 3
 
     assert main(["enjoy", "--env", "VisNav-Real-v0", "-f", str(logs), "--exp-id", "1", "--no-render", "-n", "5"]) == 0
@@ -124,6 +125,8 @@ def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys):  # noqa:
     assert "not valid JSON" in capsys.readouterr().err
     assert main(["evaluate", "--env", "VisNav-Nope-v0", "--agent", "random"]) == 2
     assert "VisNav-Real-v0" in capsys.readouterr().err
+    assert main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--n-envs", "0"]) == 2
+    assert "--n-envs must be at least 1" in capsys.readouterr().err
     assert main(["evaluate", "--env", "VisNav-Real-v0", "--model", "missing.zip", "--env-kwargs", json.dumps(room_env_kwargs(room_dataset))]) == 2
     assert "no such file" in capsys.readouterr().err
     with pytest.raises(SystemExit):
