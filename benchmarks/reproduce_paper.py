@@ -125,6 +125,9 @@ def main() -> None:
     parser.add_argument("--curriculum", nargs=2, type=float, metavar=("START", "HOLD_FRAMES"),
                         help="VisNav-Real-v0 curriculum: tau held at START for HOLD_FRAMES, then linear to 1 at the "
                              "end (the files': 0.3 rising from the start); runs are labelled <method>-tau<START>")
+    parser.add_argument("--wrong-terminate-reward", type=float,
+                        help="reward of a wrong terminate in both environments (the paper's -0.1 by default; "
+                             "A2C-VN's 0); runs are labelled <method>...-wrong<R>")
     parser.add_argument("--eval-episodes", type=int, default=1000)
     parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
@@ -145,15 +148,20 @@ def main() -> None:
         curriculum = {"start": start, "end": 1.0, "ramp_start_frames": int(hold)}
         hyperparams = {"callback": [{"sb3_aux.common.callbacks.CurriculumCallback": curriculum}]}
         suffix = f"-tau{start:g}"
+    env_kwargs = {}
+    if args.wrong_terminate_reward is not None:
+        env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}
     generated = []
     for env_id in args.envs:
         frames = int(args.frames or FRAMES[env_id])
         env_hyperparams = hyperparams if env_id == "VisNav-Real-v0" else {}
         plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=env_hyperparams,
-                         env_kwargs={}, eval_episodes=args.eval_episodes, train_args=("--num-threads", str(args.threads)))
+                         env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
+                         train_args=("--num-threads", str(args.threads)))
         by_method = {}
         for method in args.methods:
             label = method + (suffix if env_hyperparams else "")
+            label += f"-wrong{args.wrong_terminate_reward:g}" if env_kwargs else ""
             if args.report_only:
                 found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id)
                          if r.frames == frames and (r.finished or (args.include_stopped and r.trained_frames))}
