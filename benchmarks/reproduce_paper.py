@@ -66,7 +66,7 @@ def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dic
 
 
 def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
-                figures: Path, docs: Path, eval_envs: int) -> list[str]:
+                figures: Path, docs: Path) -> list[str]:
     """Markdown (tables, figure links) for one environment; writes its figures."""
     lines = [f"### {env_id}", ""]
     trained = {m: group for m, group in by_method.items() if group}
@@ -86,15 +86,15 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
 
     evaluation_kwargs = EVALUATION_ENV_KWARGS[env_id]
     results: dict[str, NavigationMetrics | list[NavigationMetrics]] = {
-        runs.METHOD_TITLES[m]: [cached_evaluation(run, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, eval_envs)
+        runs.METHOD_TITLES[m]: [cached_evaluation(run, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, plan.eval_envs)
                                    for run in group]
         for m, group in trained.items()
     }
-    results.update(runs.evaluate_references(env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, eval_envs))
+    results.update(runs.evaluate_references(env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, plan.eval_envs))
     table = runs.metrics_table(results)
     table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
     lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "
-              f"policy, {eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
+              f"policy, {plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
 
     thresholds = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, SUCCESS_THRESHOLD, plan.window)
     lines += [f"Frames until the training success rate (last {plan.window} episodes) first reaches {SUCCESS_THRESHOLD} "
@@ -156,7 +156,7 @@ def main() -> None:
         frames = int(args.frames or FRAMES[env_id])
         env_hyperparams = hyperparams if env_id == "VisNav-Real-v0" else {}
         plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=env_hyperparams,
-                         env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
+                         env_kwargs=env_kwargs, eval_episodes=args.eval_episodes, eval_envs=args.eval_envs,
                          train_args=("--num-threads", str(args.threads)))
         by_method = {}
         for method in args.methods:
@@ -168,7 +168,7 @@ def main() -> None:
                 by_method[method] = [found[seed] for seed in args.seeds if seed in found]
             else:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
-        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.eval_envs)
+        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent)
     replace_generated(args.results, args.section, "\n".join(generated))
     print(f"wrote {args.results} and {figures}/")
 

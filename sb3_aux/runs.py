@@ -19,7 +19,8 @@ Frames are environment steps summed over the training environments (SB3's ``num_
 A monitor row is one finished episode of one environment; VecEnvs step every environment in
 lockstep, so when environment ``i`` finishes an episode after ``k`` of its own steps the run has
 taken ``n_envs * k`` frames. Success is derived from the episode reward: the environments give
-+1 only for terminating at the goal, -0.1 for terminating elsewhere and 0 otherwise, so an
++1 only for terminating at the goal, -0.1 (``wrong_terminate_reward``, at most 0) for terminating
+elsewhere and 0 otherwise, so an
 episode succeeded exactly when its reward is positive (this needs no extra monitor column, so
 it works on any run).
 """
@@ -171,62 +172,6 @@ def _zoo_items(values: Mapping[str, Any]) -> list[str]:
     return [f"{key}:{value!r}" for key, value in values.items()]
 
 
-def train_run(
-    log_root: str | Path,
-    label: str,
-    env_id: str,
-    seed: int,
-    frames: int | None = None,
-    method: str | None = None,
-    hyperparams: Mapping[str, Any] | None = None,
-    env_kwargs: Mapping[str, Any] | None = None,
-    trained_agent: str | Path | None = None,
-    extra_args: Sequence[str] = (),
-) -> Run:
-    """``sb3-aux train --method M --env E -f LOG_ROOT/LABEL --seed S [-n FRAMES] ...``, in this process.
-
-    rl-zoo3's periodic evaluation is off (``--eval-freq -1``: curves come from the training
-    monitors, metrics from :func:`evaluate_run`; an ``--eval-freq`` in ``extra_args`` wins, as
-    later flags do in argparse). TensorBoard logs go to ``LOG_ROOT/LABEL/tensorboard``. The
-    command and what it prints go to the run's ``train.log`` rather than flooding a notebook
-    (rl-zoo3's ``command.txt`` holds this process's command line, e.g. the Jupyter kernel's).
-
-    :param method: the hyperparameter file ``zoo_configs/<method>.yml``; default: ``label``
-    :param frames: ``-n``; None trains the file's ``n_timesteps`` (the paper's budget)
-    :param hyperparams: ``-params`` overrides, e.g. ``{"n_envs": 4}``
-    :param env_kwargs: ``--env-kwargs``, e.g. ``{"resolution": 48}``
-    :param trained_agent: ``-i``: continue training this saved model (fine-tuning)
-    :return: the new run
-    :raises RuntimeError: when the command fails (with the end of its output)
-    """
-    folder = Path(log_root) / label
-    argv = ["train", "--method", method or label, "--env", env_id, "-f", str(folder), "--seed", str(seed),
-            "-tb", str(folder / "tensorboard"), "--eval-freq", "-1"]
-    if frames is not None:
-        argv += ["-n", str(frames)]
-    if hyperparams:
-        argv += ["-params", *_zoo_items(hyperparams)]
-    if env_kwargs:
-        argv += ["--env-kwargs", *_zoo_items(env_kwargs)]
-    if trained_agent is not None:
-        argv += ["-i", str(trained_agent)]
-    argv += list(extra_args)
-    command = shlex.join(["sb3-aux", *argv])
-
-    before = {run.path for run in find_runs(Path(log_root), label, env_id)}
-    output = io.StringIO()
-    try:
-        with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
-            status = sb3_aux_main(argv)
-    except (Exception, SystemExit) as error:  # SystemExit: rl-zoo3's argparse rejected a flag
-        raise RuntimeError(f"{command} failed:\n{output.getvalue()[-4000:]}") from error
-    new_runs = [run for run in find_runs(Path(log_root), label, env_id) if run.path not in before]
-    if status != 0 or len(new_runs) != 1:
-        raise RuntimeError(f"{command} failed (exit status {status}):\n{output.getvalue()[-4000:]}")
-    (new_runs[0].path / "train.log").write_text(f"{command}\n\n{output.getvalue()}")
-    return new_runs[0]
-
-
 def _budget(method: str, env_id: str, frames: int | None) -> int:
     """The frames a run of ``method`` trains: ``frames``, else its hyperparameter file's budget."""
     if frames is not None:
@@ -238,37 +183,96 @@ def _same_path(a: Path | None, b: str | Path | None) -> bool:
     return (a is None and b is None) or (a is not None and b is not None and a.resolve() == Path(b).resolve())
 
 
-def train_or_load(
-    log_root: str | Path,
-    label: str,
-    env_id: str,
-    seed: int,
-    frames: int | None = None,
-    method: str | None = None,
-    hyperparams: Mapping[str, Any] | None = None,
-    env_kwargs: Mapping[str, Any] | None = None,
-    trained_agent: str | Path | None = None,
-    extra_args: Sequence[str] = (),
-) -> Run:
-    """A finished run of ``label`` with exactly these settings if one exists, else :func:`train_run`.
+@dataclasses.dataclass(frozen=True)
+class RunSpec:
+    """One run to make: ``sb3-aux train --method M --env E -f LOG_ROOT/LABEL --seed S ...``."""
 
-    Settings compared (from ``args.yml``): environment, seed, frame budget, ``-params``,
-    ``--env-kwargs`` and ``-i``; ``extra_args`` are not (they should not change what is trained,
-    e.g. ``--num-threads``, ``--vec-env subproc``). Delete a run directory (or pick another label)
-    to retrain it.
-    """
-    budget = _budget(method or label, env_id, frames)
-    for run in reversed(find_runs(log_root, label, env_id)):  # the newest matching run
-        if (
-            run.seed == seed
-            and run.frames == budget
-            and run.hyperparams == dict(hyperparams or {})
-            and run.env_kwargs == dict(env_kwargs or {})
-            and _same_path(run.trained_agent, trained_agent)
+    label: str
+    """The run's ``-f`` folder name under the log root: a method or any experiment name."""
+    env_id: str
+    seed: int
+    frames: int | None = None
+    """``-n``; None trains the hyperparameter file's ``n_timesteps`` (the paper's budget)."""
+    method: str | None = None
+    """The hyperparameter file ``zoo_configs/<method>.yml``; None: ``label``."""
+    hyperparams: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    """``-params`` overrides, e.g. ``{"n_envs": 4}``."""
+    env_kwargs: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    """``--env-kwargs``, e.g. ``{"resolution": 48}``."""
+    trained_agent: str | Path | None = None
+    """``-i``: continue training this saved model (fine-tuning)."""
+    extra_args: Sequence[str] = ()
+    """Other ``sb3-aux train`` flags; they should not change what is trained (``--num-threads``)."""
+
+    @property
+    def method_name(self) -> str:
+        return self.method or self.label
+
+    def argv(self, log_root: str | Path) -> list[str]:
+        """The ``sb3-aux train`` arguments of this run under ``log_root``."""
+        folder = Path(log_root) / self.label
+        argv = ["train", "--method", self.method_name, "--env", self.env_id, "-f", str(folder), "--seed", str(self.seed),
+                "-tb", str(folder / "tensorboard"), "--eval-freq", "-1"]
+        if self.frames is not None:
+            argv += ["-n", str(self.frames)]
+        if self.hyperparams:
+            argv += ["-params", *_zoo_items(self.hyperparams)]
+        if self.env_kwargs:
+            argv += ["--env-kwargs", *_zoo_items(self.env_kwargs)]
+        if self.trained_agent is not None:
+            argv += ["-i", str(self.trained_agent)]
+        return argv + list(self.extra_args)
+
+    def made(self, run: Run) -> bool:
+        """Whether ``run`` is a finished run of these settings: environment, seed, frame budget,
+        ``-params``, ``--env-kwargs`` and ``-i`` (not ``extra_args``)."""
+        return (
+            run.env_id == self.env_id
+            and run.seed == self.seed
+            and run.frames == _budget(self.method_name, self.env_id, self.frames)
+            and run.hyperparams == dict(self.hyperparams)
+            and run.env_kwargs == dict(self.env_kwargs)
+            and _same_path(run.trained_agent, self.trained_agent)
             and run.finished
-        ):
+        )
+
+
+def train_run(log_root: str | Path, spec: RunSpec) -> Run:
+    """Make the run ``spec`` under ``log_root`` with ``sb3-aux train``, in this process.
+
+    rl-zoo3's periodic evaluation is off (``--eval-freq -1``: curves come from the training
+    monitors, metrics from :func:`evaluate_run`; an ``--eval-freq`` in ``extra_args`` wins, as
+    later flags do in argparse). TensorBoard logs go to ``LOG_ROOT/LABEL/tensorboard``. The
+    command and what it prints go to the run's ``train.log`` rather than flooding a notebook
+    (rl-zoo3's ``command.txt`` holds this process's command line, e.g. the Jupyter kernel's).
+
+    :return: the new run
+    :raises RuntimeError: when the command fails (with the end of its output)
+    """
+    argv = spec.argv(log_root)
+    command = shlex.join(["sb3-aux", *argv])
+    before = {run.path for run in find_runs(Path(log_root), spec.label, spec.env_id)}
+    output = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
+            status = sb3_aux_main(argv)
+    except (Exception, SystemExit) as error:  # SystemExit: rl-zoo3's argparse rejected a flag
+        raise RuntimeError(f"{command} failed:\n{output.getvalue()[-4000:]}") from error
+    new_runs = [run for run in find_runs(Path(log_root), spec.label, spec.env_id) if run.path not in before]
+    if status != 0 or len(new_runs) != 1:
+        raise RuntimeError(f"{command} failed (exit status {status}):\n{output.getvalue()[-4000:]}")
+    (new_runs[0].path / "train.log").write_text(f"{command}\n\n{output.getvalue()}")
+    return new_runs[0]
+
+
+def train_or_load(log_root: str | Path, spec: RunSpec) -> Run:
+    """The newest finished run under ``log_root`` made with ``spec``'s settings (see
+    :meth:`RunSpec.made`) if one exists, else :func:`train_run`. Delete a run directory (or pick
+    another label) to retrain it."""
+    for run in reversed(find_runs(log_root, spec.label, spec.env_id)):
+        if spec.made(run):
             return run
-    return train_run(log_root, label, env_id, seed, frames, method, hyperparams, env_kwargs, trained_agent, extra_args)
+    return train_run(log_root, spec)
 
 
 def load_episodes(run: Run | str | Path) -> pd.DataFrame:
@@ -457,6 +461,8 @@ class Plan:
     train_args: tuple[str, ...] = ()
     """Other ``sb3-aux train`` flags of every run (not compared when loading, see :func:`train_or_load`)."""
     eval_seed: int = 0
+    eval_envs: int = 1
+    """Environments playing the task list at once (batched predictions, see :func:`evaluate_run`)."""
     window: int = 100
     """Episodes per point of the learning curves."""
 
@@ -467,21 +473,22 @@ class Plan:
             raise ValueError(f"pretrained has {len(pretrained)} runs for {len(self.seeds)} seeds")
         sources = [run.model_path for run in pretrained] if pretrained else [None] * len(self.seeds)
         return [
-            train_or_load(self.log_root, label, env_id, seed, self.frames, method, self.hyperparams, self.env_kwargs, source,
-                          self.train_args)
+            train_or_load(self.log_root, RunSpec(label, env_id, seed, self.frames, method, self.hyperparams, self.env_kwargs,
+                                                 source, self.train_args))
             for seed, source in zip(self.seeds, sources)
         ]
 
     def evaluate(self, runs: Sequence[Run]) -> list[NavigationMetrics]:
         """:func:`evaluate_run` of each run on the plan's task list."""
-        return [evaluate_run(run, self.eval_episodes, self.eval_seed) for run in runs]
+        return [evaluate_run(run, self.eval_episodes, self.eval_seed, n_envs=self.eval_envs) for run in runs]
 
     def references(self, env_id: str) -> dict[str, NavigationMetrics]:
         """:func:`evaluate_references` on the plan's task list."""
-        return evaluate_references(env_id, self.eval_episodes, self.eval_seed, self.env_kwargs)
+        return evaluate_references(env_id, self.eval_episodes, self.eval_seed, self.env_kwargs, self.eval_envs)
 
 
-FULL_PLAN = Plan(log_root=Path("logs"), seeds=(1, 2, 3), frames=None, hyperparams={}, env_kwargs={}, eval_episodes=1000)
+FULL_PLAN = Plan(log_root=Path("logs"), seeds=(1, 2, 3), frames=None, hyperparams={}, env_kwargs={}, eval_episodes=1000,
+                 eval_envs=16)
 """Real results: the paper's budgets, hyperparameters and 1000 evaluation episodes, three seeds."""
 
 QUICK_PLAN = Plan(

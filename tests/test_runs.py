@@ -86,7 +86,7 @@ def test_full_budget_runs_are_found_from_the_hyperparameter_file(tmp_path):
     # No -n: the budget is zoo_configs/ours.yml's, so the finished run is loaded, not retrained.
     # (Were it not matched, the extra -n, later hence winning, would train a few frames and fail
     # the assertion rather than train for hours.)
-    loaded = runs.train_or_load(tmp_path, "ours", REAL, seed=1, extra_args=("-n", "1", "-params", "n_envs:1"))
+    loaded = runs.train_or_load(tmp_path, runs.RunSpec("ours", REAL, seed=1, extra_args=("-n", "1", "-params", "n_envs:1")))
     assert loaded.path == finished.path
 
 
@@ -96,7 +96,7 @@ def room_runs(room_dataset, tmp_path_factory):  # noqa: F811
     root = tmp_path_factory.mktemp("logs")
     hyperparams = {**TINY, "monitor_kwargs": {"info_keywords": ("is_success",)}}
     made = [
-        runs.train_or_load(root, "ours", REAL, seed, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset))
+        runs.train_or_load(root, runs.RunSpec("ours", REAL, seed, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset)))
         for seed in (1, 2)
     ]
     return root, hyperparams, made
@@ -112,7 +112,7 @@ def test_train_or_load_writes_rl_zoo3_layout_and_reuses_finished_runs(room_runs,
     assert runs.find_runs(root, env_id=REAL) == [first, second]
     assert runs.find_runs(root, "ours", HOUSE) == []
 
-    again = runs.train_or_load(root, "ours", REAL, 2, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset))
+    again = runs.train_or_load(root, runs.RunSpec("ours", REAL, 2, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset)))
     assert again.path == second.path  # loaded, not retrained
 
 
@@ -160,12 +160,12 @@ def flat_parameters(model: AuxA2C) -> th.Tensor:
 def test_finetuning_with_i_continues_the_pretrained_model(room_runs, room_dataset, tmp_path):  # noqa: F811
     _, _, (scratch, _) = room_runs
     house = {"house_seed": 0, "resolution": 48}
-    pretrained = runs.train_run(tmp_path, "ours", HOUSE, seed=3, frames=20, hyperparams=TINY, env_kwargs=house)
-    finetuned = runs.train_or_load(tmp_path, "ours-finetuned", REAL, 1, 20, "ours", TINY, room_env_kwargs(room_dataset),
-                                   trained_agent=pretrained.model_path)
+    pretrained = runs.train_run(tmp_path, runs.RunSpec("ours", HOUSE, seed=3, frames=20, hyperparams=TINY, env_kwargs=house))
+    spec = runs.RunSpec("ours-finetuned", REAL, 1, 20, "ours", TINY, room_env_kwargs(room_dataset),
+                        trained_agent=pretrained.model_path)
+    finetuned = runs.train_or_load(tmp_path, spec)
     assert finetuned.trained_agent == pretrained.model_path and "Loading pretrained agent" in (finetuned.path / "train.log").read_text()
-    again = runs.train_or_load(tmp_path, "ours-finetuned", REAL, 1, 20, "ours", TINY, room_env_kwargs(room_dataset),
-                               trained_agent=pretrained.model_path)
+    again = runs.train_or_load(tmp_path, spec)
     assert again.path == finetuned.path
 
     source, tuned, fresh = (AuxA2C.load(run.model_path, device="cpu") for run in (pretrained, finetuned, scratch))
@@ -176,8 +176,9 @@ def test_finetuning_with_i_continues_the_pretrained_model(room_runs, room_datase
     assert moved < (flat_parameters(fresh) - flat_parameters(source)).norm() / 10
 
     with pytest.raises(RuntimeError, match="Observation spaces do not match"):
-        runs.train_run(tmp_path, "ours-84px", REAL, 1, 20, "ours", TINY, {**room_env_kwargs(room_dataset), "resolution": 84},
-                       trained_agent=pretrained.model_path)
+        runs.train_run(tmp_path, runs.RunSpec("ours-84px", REAL, 1, 20, "ours", TINY,
+                                              {**room_env_kwargs(room_dataset), "resolution": 84},
+                                              trained_agent=pretrained.model_path))
 
 
 def test_notebook_plan_follows_the_quick_mode_variable(monkeypatch):
