@@ -20,10 +20,10 @@ from sb3_aux import runs
 
 
 def curve_cells(run: runs.Run, marks: list[int], window: int) -> list[str]:
-    """``"SR / length"`` of ``run`` at each mark, ``"-"`` beyond its last finished episode."""
+    """``"SR / length"`` of ``run`` at each mark, ``"-"`` beyond the frames it trained."""
     episodes = runs.load_episodes(run)
     curve = runs.on_grid(runs.learning_curve(episodes, window), np.asarray(marks))
-    last = episodes["frames"].max()
+    last = max(episodes["frames"].max(), run.trained_frames or 0)
     return [
         "-" if mark > last or np.isnan(row.success) else f"{row.success:.3f} / {row.length:.0f}"
         for mark, row in zip(marks, curve.itertuples())
