@@ -125,6 +125,10 @@ def main() -> None:
     parser.add_argument("--curriculum", nargs=2, type=float, metavar=("START", "HOLD_FRAMES"),
                         help="VisNav-Real-v0 curriculum: tau held at START for HOLD_FRAMES, then linear to 1 at the "
                              "end (the files': 0.3 rising from the start); runs are labelled <method>-tau<START>")
+    parser.add_argument("--gated-curriculum", nargs=3, type=float, metavar=("START", "STEP", "THRESHOLD"),
+                        help="VisNav-Real-v0 curriculum: tau starts at START and rises by STEP each time the training "
+                             "success rate of 500 episodes at the current tau reaches THRESHOLD "
+                             "(SuccessGatedCurriculumCallback); runs are labelled <method>-gate<START>s<STEP>t<THRESHOLD>")
     parser.add_argument("--wrong-terminate-reward", type=float,
                         help="reward of a wrong terminate in both environments (the paper's -0.1 by default; "
                              "A2C-VN's 0); runs are labelled <method>...-wrong<R>")
@@ -148,6 +152,13 @@ def main() -> None:
         curriculum = {"start": start, "end": 1.0, "ramp_start_frames": int(hold)}
         hyperparams = {"callback": [{"sb3_aux.common.callbacks.CurriculumCallback": curriculum}]}
         suffix = f"-tau{start:g}"
+    if args.gated_curriculum:
+        if args.curriculum:
+            parser.error("--curriculum and --gated-curriculum are two curricula: give one")
+        start, step, threshold = args.gated_curriculum
+        gate = {"start": start, "step": step, "threshold": threshold, "verbose": 1}  # train.log lists the rises
+        hyperparams = {"callback": [{"sb3_aux.common.callbacks.SuccessGatedCurriculumCallback": gate}]}
+        suffix = f"-gate{start:g}s{step:g}t{threshold:g}"
     env_kwargs = {}
     if args.wrong_terminate_reward is not None:
         env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}

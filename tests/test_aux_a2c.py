@@ -1,4 +1,4 @@
-"""AuxA2C: construction, defaults, training, logging, save/load, replay files, curriculum."""
+"""AuxA2C: construction, defaults, training, logging, save/load, replay files."""
 
 from __future__ import annotations
 
@@ -16,7 +16,6 @@ from torch.nn import functional as F
 from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.aux_a2c.aux_a2c import paper_training_frames
 from sb3_aux.aux_tasks import AuxLoss, AuxTask, DataSource, register_aux_task, resolve_aux_tasks
-from sb3_aux.common import CurriculumCallback
 from sb3_aux.envs.dataset_env import DatasetNavEnv
 
 
@@ -170,17 +169,6 @@ def test_load_replay_truncates_last_trajectories(room_dataset, tmp_path) -> None
     next_row = model.replay_buffer.pos
     model.learn(10, reset_num_timesteps=False)
     assert np.all(model.replay_buffer.episode_starts[next_row] == 1.0)
-
-
-def test_curriculum_moves_and_logs_complexity(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac")
-    curriculum = CurriculumCallback(start=0.3, end=1.0, ramp_start_frames=20, ramp_end_frames=80)
-    model.learn(100, callback=curriculum)
-    assert curriculum.complexity(0) == pytest.approx(0.3) and curriculum.complexity(20) == pytest.approx(0.3)
-    assert curriculum.complexity(50) == pytest.approx(0.65) and curriculum.complexity(500) == pytest.approx(1.0)
-    last_rollout_start = model.num_timesteps - model.n_envs * model.n_steps
-    assert model.env.get_attr("complexity") == [pytest.approx(curriculum.complexity(last_rollout_start))] * 2
-    assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(curriculum.complexity(last_rollout_start))
 
 
 def test_unknown_task_fails_at_construction(room_dataset) -> None:  # noqa: F811

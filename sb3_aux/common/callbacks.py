@@ -2,7 +2,16 @@
 
 from __future__ import annotations
 
+from collections import deque
+
+import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+
+
+def _apply_complexity(callback: BaseCallback, tau: float) -> None:
+    """Set tau on every training environment (see docs/ENVIRONMENTS.md) and log it."""
+    callback.training_env.env_method("set_complexity", tau)
+    callback.logger.record("curriculum/complexity", tau)
 
 
 class CurriculumCallback(BaseCallback):
@@ -41,9 +50,79 @@ class CurriculumCallback(BaseCallback):
         return self.start + progress * (self.end - self.start)
 
     def _on_rollout_start(self) -> None:
-        tau = self.complexity(self.num_timesteps)
-        self.training_env.env_method("set_complexity", tau)
-        self.logger.record("curriculum/complexity", tau)
+        _apply_complexity(self, self.complexity(self.num_timesteps))
 
     def _on_step(self) -> bool:
         return True
+
+
+class SuccessGatedCurriculumCallback(BaseCallback):
+    """Raises the complexity tau only once the learner succeeds at the current one.
+
+    A fixed ramp outpaces a learner that is slower than expected; this curriculum waits for it.
+    tau starts at ``start``. Once ``window`` training episodes that began at the current tau
+    have finished, and at least ``threshold`` of them succeeded (``info["is_success"]``), tau
+    rises by ``step`` (at most to ``end``) and the count starts again. An episode under way when
+    tau changes began at the old tau, so it is not counted. tau is applied before each rollout
+    and logged as ``curriculum/complexity``; ``curriculum/success_rate`` is the success rate of
+    the episodes counted so far at the current tau.
+
+    The callback is not saved with the model: a resumed run starts again at ``start``.
+
+    :param start: complexity at the beginning, in (0, 1]
+    :param end: the highest complexity, in [start, 1]
+    :param step: how much tau rises each time the gate opens (> 0)
+    :param threshold: training success rate that opens the gate, in (0, 1]
+    :param window: episodes at the current tau that the success rate is taken over (>= 1)
+    """
+
+    def __init__(
+        self,
+        start: float = 0.1,
+        end: float = 1.0,
+        step: float = 0.1,
+        threshold: float = 0.4,
+        window: int = 500,
+        verbose: int = 0,
+    ):
+        super().__init__(verbose)
+        if not 0.0 < start <= end <= 1.0:
+            raise ValueError(f"SuccessGatedCurriculumCallback needs 0 < start <= end <= 1, got start={start}, end={end}")
+        if step <= 0.0:
+            raise ValueError(f"SuccessGatedCurriculumCallback: step must be > 0, got {step}")
+        if not 0.0 < threshold <= 1.0:
+            raise ValueError(f"SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got {threshold}")
+        if window < 1:
+            raise ValueError(f"SuccessGatedCurriculumCallback: window must be >= 1 episode, got {window}")
+        self.tau = start
+        self.end = end
+        self.step = step
+        self.threshold = threshold
+        self.successes: deque[bool] = deque(maxlen=window)
+        self.raised_at: list[tuple[int, float]] = []
+        """(frames, new tau) of every rise, for reports."""
+        self._counts: np.ndarray | None = None  # per env: does its current episode count?
+
+    def _on_training_start(self) -> None:
+        self._counts = np.zeros(self.training_env.num_envs, dtype=bool)
+
+    def _on_rollout_start(self) -> None:
+        if len(self.successes) == self.successes.maxlen and np.mean(self.successes) >= self.threshold and self.tau < self.end:
+            self.tau = min(self.tau + self.step, self.end)
+            self.raised_at.append((self.num_timesteps, self.tau))
+            self.successes.clear()
+            self._counts[:] = False
+            if self.verbose:
+                print(f"curriculum: complexity {self.tau:g} at {self.num_timesteps} frames")
+        _apply_complexity(self, self.tau)
+
+    def _on_step(self) -> bool:
+        for env_index in np.flatnonzero(self.locals["dones"]):
+            if self._counts[env_index]:
+                self.successes.append(bool(self.locals["infos"][env_index].get("is_success", False)))
+            self._counts[env_index] = True  # its next episode begins at the current tau
+        return True
+
+    def _on_rollout_end(self) -> None:
+        if self.successes:
+            self.logger.record("curriculum/success_rate", float(np.mean(self.successes)))

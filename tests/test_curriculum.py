@@ -1,0 +1,89 @@
+"""The curricula over the environments' complexity tau: the paper's fixed ramp and the success gate."""
+
+from __future__ import annotations
+
+import pytest
+from aux_helpers import room_dataset, small_learner  # noqa: F401
+
+from sb3_aux.aux_a2c import AuxA2C
+from sb3_aux.common import CurriculumCallback, SuccessGatedCurriculumCallback
+from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
+
+
+def test_curriculum_moves_and_logs_complexity(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    curriculum = CurriculumCallback(start=0.3, end=1.0, ramp_start_frames=20, ramp_end_frames=80)
+    model.learn(100, callback=curriculum)
+    assert curriculum.complexity(0) == pytest.approx(0.3) and curriculum.complexity(20) == pytest.approx(0.3)
+    assert curriculum.complexity(50) == pytest.approx(0.65) and curriculum.complexity(500) == pytest.approx(1.0)
+    last_rollout_start = model.num_timesteps - model.n_envs * model.n_steps
+    assert model.env.get_attr("complexity") == [pytest.approx(curriculum.complexity(last_rollout_start))] * 2
+    assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(curriculum.complexity(last_rollout_start))
+
+
+
+def _drive(model: AuxA2C, callback: SuccessGatedCurriculumCallback, agent, steps: int) -> list[tuple[float, int]]:
+    """Step ``model.env`` with ``agent`` through the callback's hooks as a rollout collection calls
+    them; returns (tau, episodes finished so far) at every rollout start."""
+    model.learn(model.n_steps * model.n_envs)  # sets up the model's logger and env
+    callback.init_callback(model)
+    callback.on_training_start(locals(), globals())
+    observation, finished, rollout_starts = model.env.reset(), 0, []
+    for step in range(steps):
+        if step % model.n_steps == 0:
+            callback.on_rollout_start()
+            rollout_starts.append((callback.tau, finished))
+        actions, _ = agent.predict(observation)
+        observation, _, dones, infos = model.env.step(actions)
+        finished += int(dones.sum())
+        callback.update_locals({"dones": dones, "infos": infos})
+        callback.on_step()
+        if step % model.n_steps == model.n_steps - 1:
+            callback.on_rollout_end()
+    return rollout_starts
+
+
+def test_success_gate_raises_tau_after_a_window_of_successes(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    gate = SuccessGatedCurriculumCallback(start=0.1, end=1.0, step=0.4, threshold=0.9, window=4)
+    rollout_starts = _drive(model, gate, ShortestPathAgent(model.env), steps=400)
+    assert [tau for _, tau in gate.raised_at] == pytest.approx([0.5, 0.9, 1.0])
+    assert model.env.get_attr("complexity") == [pytest.approx(1.0)] * model.n_envs
+    assert model.logger.name_to_value["curriculum/success_rate"] == pytest.approx(1.0)
+    # each env's episode under way at a rise began at the old tau and is not counted
+    finished_at_rise = [next(f for t, f in rollout_starts if t == tau) for _, tau in gate.raised_at]
+    starts = [0, *finished_at_rise]
+    assert all(later - earlier >= 4 + model.n_envs for earlier, later in zip(starts, starts[1:]))
+
+
+def test_success_gate_holds_tau_while_the_learner_fails(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    gate = SuccessGatedCurriculumCallback(start=0.2, threshold=0.9, window=4)
+    _drive(model, gate, RandomAgent(seed=0), steps=200)
+    assert gate.raised_at == [] and gate.tau == pytest.approx(0.2)
+    assert model.env.get_attr("complexity") == [pytest.approx(0.2)] * model.n_envs
+    assert model.logger.name_to_value["curriculum/success_rate"] < 0.9
+
+
+def test_success_gate_in_training(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    gate = SuccessGatedCurriculumCallback(start=0.3, threshold=1.0, window=1000)
+    model.learn(100, callback=gate)
+    assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(0.3)
+    assert model.env.get_attr("complexity") == [pytest.approx(0.3)] * model.n_envs
+    assert 0.0 <= model.logger.name_to_value["curriculum/success_rate"] <= 1.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"start": 0.0}, "0 < start <= end <= 1"),
+        ({"start": 0.5, "end": 0.4}, "0 < start <= end <= 1"),
+        ({"step": 0.0}, "step must be > 0"),
+        ({"threshold": 1.5}, "threshold must lie in"),
+        ({"window": 0}, "window must be >= 1"),
+    ],
+)
+def test_success_gate_rejects_bad_settings(kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        SuccessGatedCurriculumCallback(**kwargs)
