@@ -76,6 +76,19 @@ def test_paper_budget_by_environment_id(room_dataset) -> None:  # noqa: F811
         unnamed.learn()
 
 
+def test_learning_starts_fills_the_replay_before_the_first_update(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "unreal", learning_starts=30)  # 3 rollouts of 2 envs x 5 steps
+    initial = copy.deepcopy(_parameters(model))
+    model.learn(20)
+    assert model._n_updates == 0 and model.replay_buffer.pos == 10
+    assert all(th.equal(value, _parameters(model)[key]) for key, value in initial.items())
+    model.learn(10, reset_num_timesteps=False)
+    assert model._n_updates == 1
+    assert not all(th.equal(value, _parameters(model)[key]) for key, value in initial.items())
+    with pytest.raises(ValueError, match="learning_starts must be >= 0 frames"):
+        small_learner(room_dataset, "paac", learning_starts=-1)
+
+
 def test_paac_has_no_replay_and_trains(room_dataset) -> None:  # noqa: F811
     model = small_learner(room_dataset, "paac")
     assert model.replay_buffer is None and len(model.aux_tasks) == 0

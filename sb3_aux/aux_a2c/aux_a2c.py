@@ -79,6 +79,9 @@ class AuxA2C(A2C):
     :param replay_batch_size: replay sequences per update (shared batch, and own-sampled batches)
     :param replay_sequence_length: steps L of a shared replay sequence (it holds L + 1 rows)
     :param replay_depth_pooling: average-pooling factor of the depth kept in the replay
+    :param learning_starts: frames collected before the first update (SB3's name for it): the
+        initial policy fills the replay first. A2C-VN waits for a full replay, 2000 x 16 = 32,000
+        frames; 0 (the default) updates from the first rollout
     :param n_envs: environments built for a string ``env``
     :param env_kwargs: keyword arguments of the environment, for a string ``env``
     :param vec_env_cls: VecEnv class for a string ``env`` (DummyVecEnv when None)
@@ -105,6 +108,7 @@ class AuxA2C(A2C):
         replay_batch_size: int = 8,
         replay_sequence_length: int = 20,
         replay_depth_pooling: int = 4,
+        learning_starts: int = 0,
         n_envs: int = 16,
         env_kwargs: dict[str, Any] | None = None,
         vec_env_cls: type[VecEnv] | None = None,
@@ -143,6 +147,9 @@ class AuxA2C(A2C):
         self.replay_batch_size = replay_batch_size
         self.replay_sequence_length = replay_sequence_length
         self.replay_depth_pooling = replay_depth_pooling
+        if learning_starts < 0:
+            raise ValueError(f"learning_starts must be >= 0 frames, got {learning_starts}")
+        self.learning_starts = learning_starts
         self._last_lstm_states: RNNStates | None = None
         self.replay_buffer: SequenceReplayBuffer | None = None
         if _init_setup_model:
@@ -302,7 +309,10 @@ class AuxA2C(A2C):
         return total
 
     def train(self) -> None:
-        """One gradient step over the rollout (as sequences) and the aux tasks' batches."""
+        """One gradient step over the rollout (as sequences) and the aux tasks' batches; none
+        before ``learning_starts`` frames."""
+        if self.num_timesteps < self.learning_starts:
+            return
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         batch = self._rollout_batch()
