@@ -132,6 +132,9 @@ def main() -> None:
     parser.add_argument("--wrong-terminate-reward", type=float,
                         help="reward of a wrong terminate in both environments (the paper's -0.1 by default; "
                              "A2C-VN's 0); runs are labelled <method>...-wrong<R>")
+    parser.add_argument("--learning-starts", type=int, default=0,
+                        help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
+                             "runs are labelled <method>...-warm<N>")
     parser.add_argument("--eval-episodes", type=int, default=1000)
     parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
@@ -146,33 +149,38 @@ def main() -> None:
 
     figures = args.results.parent / "results"
     figures.mkdir(parents=True, exist_ok=True)
-    hyperparams, suffix = {}, ""
+    curriculum, curriculum_label = {}, ""  # VisNav-Real-v0 only: the houses have no curriculum
     if args.curriculum:
         start, hold = args.curriculum
-        curriculum = {"start": start, "end": 1.0, "ramp_start_frames": int(hold)}
-        hyperparams = {"callback": [{"sb3_aux.common.callbacks.CurriculumCallback": curriculum}]}
-        suffix = f"-tau{start:g}"
+        schedule = {"start": start, "end": 1.0, "ramp_start_frames": int(hold)}
+        curriculum = {"callback": [{"sb3_aux.common.callbacks.CurriculumCallback": schedule}]}
+        curriculum_label = f"-tau{start:g}"
     if args.gated_curriculum:
         if args.curriculum:
             parser.error("--curriculum and --gated-curriculum are two curricula: give one")
         start, step, threshold = args.gated_curriculum
         gate = {"start": start, "step": step, "threshold": threshold, "verbose": 1}  # train.log lists the rises
-        hyperparams = {"callback": [{"sb3_aux.common.callbacks.SuccessGatedCurriculumCallback": gate}]}
-        suffix = f"-gate{start:g}s{step:g}t{threshold:g}"
+        curriculum = {"callback": [{"sb3_aux.common.callbacks.SuccessGatedCurriculumCallback": gate}]}
+        curriculum_label = f"-gate{start:g}s{step:g}t{threshold:g}"
+    shared, shared_label = {}, ""  # both environments
+    if args.learning_starts:
+        shared["learning_starts"] = args.learning_starts
+        shared_label += f"-warm{args.learning_starts}"
     env_kwargs = {}
     if args.wrong_terminate_reward is not None:
         env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}
+        shared_label += f"-wrong{args.wrong_terminate_reward:g}"
     generated = []
     for env_id in args.envs:
         frames = int(args.frames or FRAMES[env_id])
-        env_hyperparams = hyperparams if env_id == "VisNav-Real-v0" else {}
-        plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=env_hyperparams,
+        real = env_id == "VisNav-Real-v0"
+        hyperparams = {**(curriculum if real else {}), **shared}
+        plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=hyperparams,
                          env_kwargs=env_kwargs, eval_episodes=args.eval_episodes, eval_envs=args.eval_envs,
                          train_args=("--num-threads", str(args.threads)))
         by_method = {}
         for method in args.methods:
-            label = method + (suffix if env_hyperparams else "")
-            label += f"-wrong{args.wrong_terminate_reward:g}" if env_kwargs else ""
+            label = method + (curriculum_label if real else "") + shared_label
             if args.report_only:
                 found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id)
                          if r.frames == frames and (r.finished or (args.include_stopped and r.trained_frames))}
