@@ -95,6 +95,8 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
     table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
     lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "
               f"policy, {plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
+    lines += ["SR by the task's shortest-path length (actions), seeds pooled:", "",
+              markdown_table(runs.success_by_path_length(results)), ""]
 
     thresholds = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, SUCCESS_THRESHOLD, plan.window)
     lines += [f"Frames until the training success rate (last {plan.window} episodes) first reaches {SUCCESS_THRESHOLD} "

@@ -445,6 +445,27 @@ def metrics_table(results: Mapping[str, NavigationMetrics | Sequence[NavigationM
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
+def success_by_path_length(
+    results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]], edges: Sequence[int] = (0, 4, 8, 12, 16, 24)
+) -> pd.DataFrame:
+    """SR by the episode's shortest-path length (actions): one row per name (all its evaluations
+    pooled), one column per bin ``(edges[i], edges[i + 1]]`` and a last open-ended one, each
+    headed by its range and its number of episodes per evaluation (of the first name). Shows
+    whether a method fails only the far goals or the near ones too."""
+    labels = [f"{low + 1}-{high}" for low, high in zip(edges, edges[1:])] + [f">{edges[-1]}"]
+    rows, counts = {}, None
+    for name, evaluations in results.items():
+        if isinstance(evaluations, NavigationMetrics):
+            evaluations = [evaluations]
+        episodes = pd.DataFrame([row for e in evaluations for row in e.episode_rows()])
+        binned = pd.cut(episodes["shortest_path_length"], [*edges, math.inf], labels=labels)
+        grouped = episodes.groupby(binned, observed=False)["success"]
+        rows[name] = grouped.mean()
+        counts = (grouped.size() // len(evaluations)) if counts is None else counts
+    table = pd.DataFrame.from_dict(rows, orient="index")
+    return table.rename(columns=lambda label: f"{label} ({counts[label]})")
+
+
 @dataclasses.dataclass(frozen=True)
 class Plan:
     """What a notebook or script trains and evaluates: where, which seeds, how long."""

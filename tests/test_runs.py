@@ -151,6 +151,12 @@ def test_evaluate_runs_beside_the_references(room_runs, room_dataset):  # noqa: 
     assert table.loc["Ours", "seeds"] == 2 and table.loc["Ours", "episodes"] == 3
     assert table.loc["Shortest path", "SR"] == 1.0 and table.loc["Shortest path", "SPL"] == 1.0
     assert table.loc["Ours", "SR"] == pytest.approx(np.mean([m.SR for m in results["Ours"]]))
+    by_length = runs.success_by_path_length(results, edges=(0, 2))
+    near = sum(e.shortest_path_length <= 2 for e in results["Random"].episodes)
+    assert by_length.columns.tolist() == [f"1-2 ({near})", f">2 ({3 - near})"]
+    assert (by_length.loc["Shortest path"].dropna() == 1.0).all()
+    far = [e.success for m in results["Ours"] for e in m.episodes if e.shortest_path_length > 2]
+    assert far and by_length.loc["Ours", f">2 ({3 - near})"] == pytest.approx(np.mean(far))
 
 
 def flat_parameters(model: AuxA2C) -> th.Tensor:
