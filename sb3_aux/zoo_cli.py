@@ -8,8 +8,11 @@ see ``python -m rl_zoo3.train -h`` and ``python -m rl_zoo3.enjoy -h``.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
 
 TRAIN_CONFIG_FLAGS = ("-conf", "--conf-file")
 """rl-zoo3's flag for a hyperparameter file (``--method`` picks one from ``zoo_configs/``)."""
@@ -70,10 +73,31 @@ def train_argv(method: str | None, extra_args: Sequence[str]) -> list[str]:
     return [*argv, *extra_args]
 
 
+@contextlib.contextmanager
+def sigterm_as_keyboard_interrupt() -> Iterator[None]:
+    """Make SIGTERM (``kill PID``) stop training the way Ctrl-C does, so rl-zoo3 saves the model
+    trained so far. A job started in the background (``nohup ... &``) ignores SIGINT, so without
+    this a long run could only be killed and would lose its model. Signal handlers can only be
+    set from the main thread; elsewhere SIGTERM keeps its usual effect."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt(f"stopped by signal {signum}")
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run_train(args: argparse.Namespace) -> int:
     from rl_zoo3.train import train
 
-    return call_rl_zoo(train, "sb3-aux train", train_argv(args.method, args.extra_args))
+    with sigterm_as_keyboard_interrupt():
+        return call_rl_zoo(train, "sb3-aux train", train_argv(args.method, args.extra_args))
 
 
 def run_enjoy(args: argparse.Namespace) -> int:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import gymnasium as gym
 import pytest
-from aux_helpers import room_dataset, small_learner  # noqa: F401
+from aux_helpers import room_dataset, room_env_kwargs, small_learner  # noqa: F401
+from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.common import CurriculumCallback, SuccessGatedCurriculumCallback
@@ -72,6 +74,22 @@ def test_success_gate_in_training(room_dataset) -> None:  # noqa: F811
     assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(0.3)
     assert model.env.get_attr("complexity") == [pytest.approx(0.3)] * model.n_envs
     assert 0.0 <= model.logger.name_to_value["curriculum/success_rate"] <= 1.0
+
+
+class _WithoutSuccessFlag(gym.Wrapper):
+    """An environment that does not say whether an episode succeeded."""
+
+    def step(self, action):
+        observation, reward, terminated, truncated, info = self.env.step(action)
+        return observation, reward, terminated, truncated, {k: v for k, v in info.items() if k != "is_success"}
+
+
+def test_success_gate_needs_the_success_flag(room_dataset) -> None:  # noqa: F811
+    env = make_vec_env("VisNav-Real-v0", n_envs=2, seed=0, env_kwargs=room_env_kwargs(room_dataset),
+                       wrapper_class=_WithoutSuccessFlag)
+    model = AuxA2C("NavPolicy", env, aux_tasks="paac", n_steps=5, seed=0, device="cpu")
+    with pytest.raises(ValueError, match=r"needs info\['is_success'\].*or use CurriculumCallback"):
+        model.learn(2000, callback=SuccessGatedCurriculumCallback(start=0.3))
 
 
 @pytest.mark.parametrize(

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import optuna
@@ -24,6 +26,7 @@ from tensorboard.backend.event_processing.event_accumulator import EventAccumula
 
 from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS, resolve_aux_tasks
+from sb3_aux import runs
 from sb3_aux.cli import main
 from sb3_aux.common.callbacks import CurriculumCallback
 from sb3_aux.zoo import ALGO_NAME, METHODS, ZOO_CONFIG_DIR, convert_aux_a2c_params, method_config_path
@@ -153,6 +156,27 @@ def test_optimize_with_two_workers_sharing_a_journal_storage(room_dataset, tmp_p
         assert resolve_aux_tasks(hyperparams["aux_tasks"])  # the sampled weights make a valid config
         for task, options in AUX_TASK_PRESETS["ours"].items():
             assert options["weight"] / 10 <= hyperparams["aux_tasks"][task]["weight"] <= options["weight"] * 10
+
+
+def test_sigterm_stops_training_and_saves_the_model(room_dataset, tmp_path):  # noqa: F811
+    logs = tmp_path / "logs"
+    argv = [
+        sys.executable, "-m", "sb3_aux.cli", "train", "--method", "paac", "--env", "VisNav-Real-v0", "-n", "1000000",
+        "-f", str(logs), "--seed", "1", "--eval-freq", "-1", "-params", *TINY_LEARNER,
+        "--env-kwargs", *zoo_env_kwargs(room_dataset), "max_episode_steps:10",
+    ]
+    trainer = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    monitor = logs / "aux_a2c" / "VisNav-Real-v0_1" / "0.monitor.csv"
+    deadline = time.monotonic() + 120
+    # Two header lines, then one per finished episode: with episodes ending, learn() is under way.
+    while not (monitor.is_file() and len(monitor.read_text().splitlines()) > 3):
+        assert trainer.poll() is None and time.monotonic() < deadline, trainer.communicate()[0]
+        time.sleep(0.2)
+    trainer.send_signal(signal.SIGTERM)
+    output = trainer.communicate(timeout=60)[0]
+    assert trainer.returncode == 0, output
+    (run,) = runs.find_runs(tmp_path, label="logs")  # LOG_ROOT/LABEL/aux_a2c/<run>
+    assert 0 < run.trained_frames < 1000000 and not run.finished
 
 
 def test_train_defaults_to_the_full_method() -> None:

@@ -61,7 +61,8 @@ class SuccessGatedCurriculumCallback(BaseCallback):
 
     A fixed ramp outpaces a learner that is slower than expected; this curriculum waits for it.
     tau starts at ``start``. Once ``window`` training episodes that began at the current tau
-    have finished, and at least ``threshold`` of them succeeded (``info["is_success"]``), tau
+    have finished, and at least ``threshold`` of them succeeded (``info["is_success"]``, which the
+    environment must report at every episode end), tau
     rises by ``step`` (at most to ``end``) and the count starts again. An episode under way when
     tau changes began at the old tau, so it is not counted. tau is applied before each rollout
     and logged as ``curriculum/complexity``; ``curriculum/success_rate`` is the success rate of
@@ -118,8 +119,16 @@ class SuccessGatedCurriculumCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         for env_index in np.flatnonzero(self.locals["dones"]):
+            info = self.locals["infos"][env_index]
+            if "is_success" not in info:
+                # Counting a missing flag as failure would hold tau at start for the whole run, unnoticed.
+                raise ValueError(
+                    f"SuccessGatedCurriculumCallback needs info['is_success'] when an episode ends, but environment "
+                    f"{env_index} gave {sorted(info)}: report success from the environment (the sb3-aux envs do) "
+                    "or use CurriculumCallback, which does not need it"
+                )
             if self._counts[env_index]:
-                self.successes.append(bool(self.locals["infos"][env_index].get("is_success", False)))
+                self.successes.append(bool(info["is_success"]))
             self._counts[env_index] = True  # its next episode begins at the current tau
         return True
 
