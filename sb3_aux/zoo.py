@@ -4,7 +4,7 @@ rl-zoo3 looks algorithms up in one plain dict, ``rl_zoo3.ALGOS`` (the same objec
 ``rl_zoo3.train``, ``rl_zoo3.enjoy`` and ``rl_zoo3.exp_manager`` import), and samplers for
 ``-optimize`` in ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` / ``HYPERPARAMS_CONVERTER``.
 This module adds ``aux_a2c`` to all three, which is the pattern rl-zoo3 documents for external
-algorithms::
+algorithms, and makes ``rl_zoo3.train`` use :class:`NavExperimentManager`::
 
     import sb3_aux.zoo  # noqa: F401
     import rl_zoo3.train
@@ -22,11 +22,14 @@ from typing import Any
 
 import optuna
 import rl_zoo3
+import rl_zoo3.train
+from rl_zoo3.exp_manager import ExperimentManager
 from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 
 import sb3_aux  # noqa: F401  (registers the env ids for rl-zoo3's registry check)
 from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS
+from sb3_aux.registration import ENVIRONMENTS
 
 ALGO_NAME = "aux_a2c"
 """The ``--algo`` name of :class:`~sb3_aux.aux_a2c.AuxA2C` in rl-zoo3."""
@@ -88,11 +91,30 @@ def convert_aux_a2c_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
     return hyperparams
 
 
+class NavExperimentManager(ExperimentManager):
+    """rl-zoo3's experiment manager, sampling actions when it evaluates an sb3-aux environment.
+
+    rl-zoo3 evaluates greedily (``--eval-freq``, and the score of every ``-optimize`` trial) except
+    on Atari and MiniGrid. A greedy navigation policy early in training rarely terminates: on
+    ``VisNav-Real-v0`` at tau 0.1 after 100k frames, every greedy evaluation episode ran to the
+    300-step limit (SR 0) while the same model's sampled actions succeeded in 13 % of episodes.
+    A2C-VN and :func:`sb3_aux.evaluation.evaluate_navigation` sample, and so does this. Other
+    environments keep rl-zoo3's choice.
+    """
+
+    def __init__(self, args: Any, algo: str, env_id: str, *more: Any, **kwargs: Any) -> None:
+        super().__init__(args, algo, env_id, *more, **kwargs)
+        if env_id in ENVIRONMENTS:
+            self.deterministic_eval = False
+
+
 def register_aux_a2c() -> None:
-    """Put ``aux_a2c`` into rl-zoo3's algorithm table and optimizer samplers (idempotent)."""
+    """Put ``aux_a2c`` into rl-zoo3's algorithm table and optimizer samplers, and
+    :class:`NavExperimentManager` into ``rl_zoo3.train`` (idempotent)."""
     rl_zoo3.ALGOS[ALGO_NAME] = AuxA2C
     HYPERPARAMS_SAMPLER[ALGO_NAME] = sample_aux_a2c_params
     HYPERPARAMS_CONVERTER[ALGO_NAME] = convert_aux_a2c_params
+    rl_zoo3.train.ExperimentManager = NavExperimentManager  # train() offers no other way to pass it
 
 
 register_aux_a2c()

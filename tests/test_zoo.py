@@ -22,6 +22,7 @@ from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
 from optuna.trial import TrialState
 from rl_zoo3.exp_manager import ExperimentManager
+from stable_baselines3.common.callbacks import EvalCallback
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
@@ -29,7 +30,14 @@ from sb3_aux.aux_tasks import AUX_TASK_PRESETS, resolve_aux_tasks
 from sb3_aux import runs
 from sb3_aux.cli import main
 from sb3_aux.common.callbacks import CurriculumCallback
-from sb3_aux.zoo import ALGO_NAME, METHODS, ZOO_CONFIG_DIR, convert_aux_a2c_params, method_config_path
+from sb3_aux.zoo import (
+    ALGO_NAME,
+    METHODS,
+    ZOO_CONFIG_DIR,
+    NavExperimentManager,
+    convert_aux_a2c_params,
+    method_config_path,
+)
 
 ENV_IDS = ("VisNav-House-v0", "VisNav-Real-v0")
 TABLE1 = {"n_envs": 16, "n_steps": 20, "gamma": 0.99, "learning_rate": 7e-4, "learning_rate_decay_frames": 4e7,
@@ -69,6 +77,23 @@ def test_every_entry_builds_its_model_through_rl_zoo3(method, env_id, room_datas
     curricula = [callback for callback in manager.callbacks if isinstance(callback, CurriculumCallback)]
     assert [(c.start, c.end) for c in curricula] == ([(0.3, 1.0)] if env_id == "VisNav-Real-v0" else [])
     model.env.close()
+
+
+@pytest.mark.parametrize(("env_id", "greedy"), [("VisNav-Real-v0", False), ("CartPole-v1", True)])
+def test_rl_zoo3_evaluates_navigation_with_sampled_actions(env_id, greedy, room_dataset, tmp_path):  # noqa: F811
+    assert rl_zoo3.train.ExperimentManager is NavExperimentManager  # what sb3-aux train and -optimize use
+    env_kwargs = room_env_kwargs(room_dataset) if env_id == "VisNav-Real-v0" else {}
+    manager = NavExperimentManager(
+        argparse.Namespace(), ALGO_NAME, env_id, str(tmp_path), hyperparams={"n_envs": 1},
+        env_kwargs=env_kwargs, eval_env_kwargs=env_kwargs, eval_freq=10, verbose=0,
+        config=str(method_config_path("paac")) if env_id == "VisNav-Real-v0" else None,
+    )
+    assert manager.deterministic_eval is greedy
+    if env_id == "VisNav-Real-v0":
+        model, _ = manager.setup_experiment()
+        (evaluation,) = [callback for callback in manager.callbacks if isinstance(callback, EvalCallback)]
+        assert evaluation.deterministic is False
+        model.env.close()
 
 
 def test_aux_a2c_is_in_every_rl_zoo3_lookup():
