@@ -25,9 +25,9 @@ from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.callbacks import EvalCallback
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
+from sb3_aux import runs
 from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS, resolve_aux_tasks
-from sb3_aux import runs
 from sb3_aux.cli import main
 from sb3_aux.common.callbacks import CurriculumCallback
 from sb3_aux.zoo import (

@@ -62,11 +62,11 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     A fixed ramp outpaces a learner that is slower than expected; this curriculum waits for it.
     tau starts at ``start``. Once ``window`` training episodes that began at the current tau
     have finished, and at least ``threshold`` of them succeeded (``info["is_success"]``, which the
-    environment must report at every episode end), tau
-    rises by ``step`` (at most to ``end``) and the count starts again. An episode under way when
-    tau changes began at the old tau, so it is not counted. tau is applied before each rollout
-    and logged as ``curriculum/complexity``; ``curriculum/success_rate`` is the success rate of
-    the episodes counted so far at the current tau.
+    environment must report at every episode end), tau rises by ``step`` (at most to ``end``) and
+    the count starts again. An episode under way when tau changes began at the old tau, so it is
+    not counted. tau is applied before each rollout and logged as ``curriculum/complexity``;
+    ``curriculum/success_rate`` is the success rate of the episodes counted so far at the current
+    tau.
 
     The callback is not saved with the model: a resumed run starts again at ``start``.
 
