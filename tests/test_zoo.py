@@ -190,16 +190,21 @@ def test_sigterm_stops_training_and_saves_the_model(room_dataset, tmp_path):  # 
         "-f", str(logs), "--seed", "1", "--eval-freq", "-1", "-params", *TINY_LEARNER,
         "--env-kwargs", *zoo_env_kwargs(room_dataset), "max_episode_steps:10",
     ]
-    trainer = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    output = tmp_path / "train.log"  # a file, not a pipe: nobody reads the output while it trains
+    with output.open("w") as sink:
+        trainer = subprocess.Popen(argv, stdout=sink, stderr=subprocess.STDOUT)
     monitor = logs / "aux_a2c" / "VisNav-Real-v0_1" / "0.monitor.csv"
     deadline = time.monotonic() + 120
     # Two header lines, then one per finished episode: with episodes ending, learn() is under way.
     while not (monitor.is_file() and len(monitor.read_text().splitlines()) > 3):
-        assert trainer.poll() is None and time.monotonic() < deadline, trainer.communicate()[0]
+        if trainer.poll() is not None or time.monotonic() > deadline:
+            trainer.kill()  # a 1M-frame run: never wait for it to end by itself
+            trainer.wait()
+            pytest.fail(f"training never got under way:\n{output.read_text()}")
         time.sleep(0.2)
     trainer.send_signal(signal.SIGTERM)
-    output = trainer.communicate(timeout=60)[0]
-    assert trainer.returncode == 0, output
+    trainer.wait(timeout=60)
+    assert trainer.returncode == 0, output.read_text()
     (run,) = runs.find_runs(tmp_path, label="logs")  # LOG_ROOT/LABEL/aux_a2c/<run>
     assert 0 < run.trained_frames < 1000000 and not run.finished
 
