@@ -203,7 +203,12 @@ def test_sigterm_stops_training_and_saves_the_model(room_dataset, tmp_path):  # 
             pytest.fail(f"training never got under way:\n{output.read_text()}")
         time.sleep(0.2)
     trainer.send_signal(signal.SIGTERM)
-    trainer.wait(timeout=60)
+    try:
+        trainer.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        trainer.kill()  # SIGTERM did not stop it: do not leave a 1M-frame run behind the suite
+        trainer.wait()
+        pytest.fail(f"training went on after SIGTERM:\n{output.read_text()}")
     assert trainer.returncode == 0, output.read_text()
     (run,) = runs.find_runs(tmp_path, label="logs")  # LOG_ROOT/LABEL/aux_a2c/<run>
     assert 0 < run.trained_frames < 1000000 and not run.finished
