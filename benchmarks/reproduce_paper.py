@@ -66,7 +66,7 @@ def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dic
 
 
 def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
-                figures: Path, docs: Path) -> list[str]:
+                figures: Path, docs: Path, late_frames: int) -> list[str]:
     """Markdown (tables, figure links) for one environment; writes its figures."""
     lines = [f"### {env_id}", ""]
     trained = {m: group for m, group in by_method.items() if group}
@@ -97,6 +97,13 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
               f"policy, {plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
     lines += ["SR by the task's shortest-path length (actions), seeds pooled:", "",
               markdown_table(runs.success_by_path_length(results)), ""]
+
+    late = runs.late_training_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, late_frames)
+    late["episodes"] = late["episodes"].round().astype(int)
+    lines += [f"Training over the last {late_frames:,} frames (every episode that ended there, sampled actions, "
+              "under the curriculum's last stretch): SR per seed, then means over seeds of SR, episode length and "
+              "episodes averaged. A steadier score of where a run ended than one final model's evaluation:", "",
+              markdown_table(late), ""]
 
     thresholds = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, SUCCESS_THRESHOLD, plan.window)
     lines += [f"Frames until the training success rate (last {plan.window} episodes) first reaches {SUCCESS_THRESHOLD} "
@@ -139,6 +146,8 @@ def main() -> None:
                              "runs are labelled <method>...-warm<N>")
     parser.add_argument("--eval-episodes", type=int, default=1000)
     parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
+    parser.add_argument("--late-frames", type=int, default=200_000,
+                        help="the training SR table averages the episodes of each run's last LATE_FRAMES frames")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
@@ -189,7 +198,7 @@ def main() -> None:
                 by_method[method] = [found[seed] for seed in args.seeds if seed in found]
             else:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
-        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent)
+        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames)
     replace_generated(args.results, args.section, "\n".join(generated))
     print(f"wrote {args.results} and {figures}/")
 

@@ -358,6 +358,30 @@ def threshold_table(runs_by_name: Mapping[str, Sequence[Run]], threshold: float,
     ).rename(columns=lambda seed: f"seed {seed}")
 
 
+def late_training(episodes: pd.DataFrame, last_frames: int) -> pd.Series:
+    """Mean ``success`` and ``length`` of the episodes that ended in the last ``last_frames``
+    frames of the run, and their number (``episodes``). Thousands of episodes near the end of
+    training: a steadier score of where a run ended than one evaluation of its final model,
+    which may be caught in a swing between early terminates and wandering."""
+    late = episodes[episodes["frames"] > episodes["frames"].max() - last_frames]
+    return pd.Series({"success": late["success"].mean(), "length": late["length"].mean(), "episodes": len(late)})
+
+
+def late_training_table(runs_by_name: Mapping[str, Sequence[Run]], last_frames: int) -> pd.DataFrame:
+    """:func:`late_training` of every run: one row per name, its training SR per seed
+    (``SR seed S``, NaN for a seed it lacks), then the means over its seeds of the SR (``SR``),
+    the episode length (``length``) and the number of episodes averaged (``episodes``)."""
+    rows, seeds = {}, set()
+    for name, group in runs_by_name.items():
+        late = {run.seed: late_training(load_episodes(run), last_frames) for run in group}
+        seeds.update(late)
+        means = pd.DataFrame(late.values()).mean()
+        rows[name] = {**{f"SR seed {seed}": scores["success"] for seed, scores in late.items()},
+                      "SR": means["success"], "length": means["length"], "episodes": means["episodes"]}
+    columns = [f"SR seed {seed}" for seed in sorted(seeds)] + ["SR", "length", "episodes"]
+    return pd.DataFrame.from_dict(rows, orient="index")[columns]
+
+
 CURVE_AXES = {"length": "episode length (steps)", "success": "success rate"}
 """Metrics of :func:`plot_learning_curves`, with their axis labels."""
 

@@ -65,6 +65,14 @@ def test_frames_to_threshold_needs_a_full_window():
     assert math.isnan(runs.frames_to_threshold(episodes, 1.0, window=3))
 
 
+def test_late_training_scores_only_the_episodes_that_ended_near_the_end():
+    episodes = pd.DataFrame({"frames": [10, 20, 30, 40, 50, 60], "length": [1, 2, 3, 4, 5, 9],
+                             "success": [True, True, True, False, False, True]})
+    late = runs.late_training(episodes, last_frames=30)  # frames 40, 50, 60: after 60 - 30
+    assert late["success"] == pytest.approx(1 / 3) and late["length"] == 6 and late["episodes"] == 3
+    assert runs.late_training(episodes, last_frames=100)["success"] == pytest.approx(4 / 6)
+
+
 def write_finished_run(path: Path, env_id: str, seed: int, n_timesteps: int, trained: int) -> None:
     """A run directory as rl-zoo3 leaves it after ``sb3-aux train --method ours`` without ``-n``
     (args.yml's ``n_timesteps`` is -1), with a model "trained" for ``trained`` frames."""
@@ -139,6 +147,11 @@ def test_curves_plot_and_threshold_table_of_real_runs(room_runs):
     plt.close(figure)
     table = runs.threshold_table({"Ours": made}, threshold=0.0, window=1)
     assert table.columns.tolist() == ["seed 1", "seed 2"] and (table.loc["Ours"] > 0).all()
+    late = runs.late_training_table({"Ours": made, "Ours seed 2": made[1:]}, last_frames=FRAMES // 2)
+    assert late.columns.tolist() == ["SR seed 1", "SR seed 2", "SR", "length", "episodes"]
+    per_seed = [runs.late_training(runs.load_episodes(run), FRAMES // 2)["success"] for run in made]
+    assert late.loc["Ours", "SR"] == pytest.approx(np.mean(per_seed))
+    assert math.isnan(late.loc["Ours seed 2", "SR seed 1"]) and late.loc["Ours seed 2", "SR"] == pytest.approx(per_seed[1])
 
 
 def test_evaluate_runs_beside_the_references(room_runs, room_dataset):  # noqa: F811
