@@ -132,11 +132,12 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
     parser.add_argument("--frames", type=float, help="frames per run (default: 1e6 on either environment)")
     parser.add_argument("--curriculum", nargs=2, type=float, metavar=("START", "HOLD_FRAMES"),
-                        help="VisNav-Real-v0 curriculum: tau held at START for HOLD_FRAMES, then linear to 1 at the "
-                             "end (the files': 0.3 rising from the start); runs are labelled <method>-tau<START>")
+                        help="curriculum of every environment given: tau held at START for HOLD_FRAMES, then linear "
+                             "to 1 at the end (the files': VisNav-Real-v0 0.3 rising from the start, the houses none); "
+                             "runs are labelled <method>-tau<START>")
     parser.add_argument("--gated-curriculum", nargs=3, type=float, metavar=("START", "STEP", "THRESHOLD"),
-                        help="VisNav-Real-v0 curriculum: tau starts at START and rises by STEP each time the training "
-                             "success rate of 500 episodes at the current tau reaches THRESHOLD "
+                        help="curriculum of every environment given: tau starts at START and rises by STEP each "
+                             "time the training success rate of 500 episodes at the current tau reaches THRESHOLD "
                              "(SuccessGatedCurriculumCallback); runs are labelled <method>-gate<START>s<STEP>t<THRESHOLD>")
     parser.add_argument("--wrong-terminate-reward", type=float,
                         help="reward of a wrong terminate in both environments (the paper's -0.1 by default; "
@@ -160,38 +161,35 @@ def main() -> None:
 
     figures = args.results.parent / "results"
     figures.mkdir(parents=True, exist_ok=True)
-    curriculum, curriculum_label = {}, ""  # VisNav-Real-v0 only: the houses have no curriculum
+    hyperparams, label_suffix = {}, ""  # -params and run label of every run
     if args.curriculum:
         start, hold = args.curriculum
         schedule = {"start": start, "end": 1.0, "ramp_start_frames": int(hold)}
-        curriculum = {"callback": [{"sb3_aux.common.callbacks.CurriculumCallback": schedule}]}
-        curriculum_label = f"-tau{start:g}"
+        hyperparams["callback"] = [{"sb3_aux.common.callbacks.CurriculumCallback": schedule}]
+        label_suffix = f"-tau{start:g}"
     if args.gated_curriculum:
         if args.curriculum:
             parser.error("--curriculum and --gated-curriculum are two curricula: give one")
         start, step, threshold = args.gated_curriculum
         gate = {"start": start, "step": step, "threshold": threshold, "verbose": 1}  # train.log lists the rises
-        curriculum = {"callback": [{"sb3_aux.common.callbacks.SuccessGatedCurriculumCallback": gate}]}
-        curriculum_label = f"-gate{start:g}s{step:g}t{threshold:g}"
-    shared, shared_label = {}, ""  # both environments
+        hyperparams["callback"] = [{"sb3_aux.common.callbacks.SuccessGatedCurriculumCallback": gate}]
+        label_suffix = f"-gate{start:g}s{step:g}t{threshold:g}"
     if args.learning_starts:
-        shared["learning_starts"] = args.learning_starts
-        shared_label += f"-warm{args.learning_starts}"
+        hyperparams["learning_starts"] = args.learning_starts
+        label_suffix += f"-warm{args.learning_starts}"
     env_kwargs = {}
     if args.wrong_terminate_reward is not None:
         env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}
-        shared_label += f"-wrong{args.wrong_terminate_reward:g}"
+        label_suffix += f"-wrong{args.wrong_terminate_reward:g}"
     generated = []
     for env_id in args.envs:
         frames = int(args.frames or FRAMES[env_id])
-        real = env_id == "VisNav-Real-v0"
-        hyperparams = {**(curriculum if real else {}), **shared}
         plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=hyperparams,
                          env_kwargs=env_kwargs, eval_episodes=args.eval_episodes, eval_envs=args.eval_envs,
                          train_args=("--num-threads", str(args.threads)))
         by_method = {}
         for method in args.methods:
-            label = method + (curriculum_label if real else "") + shared_label
+            label = method + label_suffix
             if args.report_only:
                 found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id)
                          if r.frames == frames and (r.finished or (args.include_stopped and r.trained_frames))}
