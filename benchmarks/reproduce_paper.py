@@ -100,9 +100,10 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
 
     late = runs.late_training_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, late_frames)
     late["episodes"] = late["episodes"].round().astype(int)
-    lines += [f"Training over the last {late_frames:,} frames (every episode that ended there, sampled actions, "
-              "under the curriculum's last stretch): SR per seed, then means over seeds of SR, episode length and "
-              "episodes averaged. A steadier score of where a run ended than one final model's evaluation:", "",
+    lines += [f"Training episodes of the last {late_frames:,} frames of each run (every episode that ended there; "
+              "sampled actions; at the curriculum's difficulty then, not the evaluation's full one): SR per seed, then "
+              "means over seeds of SR, episode length and episodes averaged. A steadier score of where a run ended "
+              "than one evaluation of its final model:", "",
               markdown_table(late), ""]
 
     thresholds = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, SUCCESS_THRESHOLD, plan.window)
