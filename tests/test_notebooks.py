@@ -34,6 +34,16 @@ RUNS = {
 """(label, environment) of the runs each notebook trains or loads."""
 
 
+LATE_TRAINING_NOTEBOOKS = ("compare_methods", "ablations")
+"""Notebooks that also print :func:`sb3_aux.runs.late_training_table` (cell tagged ``late-training-table``)."""
+
+
+def printed_by(notebook: nbformat.NotebookNode, tag: str) -> str:
+    """What the one code cell tagged ``tag`` printed."""
+    (cell,) = [cell for cell in notebook.cells if tag in cell.metadata.get("tags", [])]
+    return "".join(output.get("text", "") for output in cell.outputs)
+
+
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     """One working directory for all notebooks (so one reuses another's finished runs, as a
@@ -66,13 +76,16 @@ def test_notebook_runs_in_quick_mode(path: Path, workdir: Path):
         notebook, timeout=CELL_TIMEOUT_S, kernel_name=KERNEL_NAME, resources={"metadata": {"path": str(workdir)}}
     ).execute()
 
-    (table_cell,) = [cell for cell in notebook.cells if "metrics-table" in cell.metadata.get("tags", [])]
-    printed = "".join(output.get("text", "") for output in table_cell.outputs)
+    printed = printed_by(notebook, "metrics-table")
     names, rows = [*TABLE_ROWS[path.stem], "Shortest path", "Random"], printed.splitlines()[1:]  # line 0: header
     assert len(rows) == len(names), printed
     for name, row in zip(names, rows):
         assert re.match(rf"{re.escape(name)} +\d", row), printed  # the name, then its SR
     assert rows[-2].split()[2] == "1.000", printed  # the shortest-path agent always succeeds
+    if path.stem in LATE_TRAINING_NOTEBOOKS:
+        printed = printed_by(notebook, "late-training-table")
+        rows = printed.splitlines()[2:]  # lines 0-1: title, header
+        assert [row.split("  ")[0] for row in rows] == TABLE_ROWS[path.stem], printed
     images = [output for cell in notebook.cells for output in cell.get("outputs", []) if "image/png" in output.get("data", {})]
     assert len(images) == 1  # the learning curves
 
