@@ -8,9 +8,9 @@ Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
 notebooks read the same runs). Each finished run's model is evaluated on the fixed task list
 (``--eval-episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
-the episodes are cached beside the run. The script then rewrites the part of docs/RESULTS.md
-between its markers (tables, frames to SR 0.8) and the figures under docs/results/; the prose
-around them is written by hand.
+the episodes are cached beside the run (the reference agents' under LOG_ROOT/references/). The
+script then rewrites the part of docs/RESULTS.md between its markers (tables, frames to SR 0.8)
+and the figures under docs/results/; the prose around them is written by hand.
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ import torch as th
 
 from sb3_aux import runs
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
+from sb3_aux.evaluation_cli import REFERENCE_AGENTS
 
 MAIN_METHODS = ("paac", "unreal", "a2c_vn", "ours")
 ABLATIONS = ("ours", "ours_no_att", "ours_no_att_dyn")
@@ -51,18 +52,47 @@ def markdown_table(table: pd.DataFrame, digits: int = 3) -> str:
     return "\n".join(lines)
 
 
+def evaluation_name(n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> str:
+    """File name of one evaluation's episodes: everything its episodes depend on."""
+    settings = "-".join(f"{key}={value}" for key, value in sorted(env_kwargs.items()))
+    batch = f"_envs{n_envs}" if n_envs > 1 else ""  # a stochastic policy's samples depend on the batch
+    return f"evaluation_n{n_episodes}_seed{seed}{batch}{'_' + settings if settings else ''}.csv"
+
+
+def read_episodes(path: Path) -> NavigationMetrics:
+    rows = pd.read_csv(path).drop(columns="spl").to_dict("records")
+    return NavigationMetrics(tuple(EpisodeResult(**row) for row in rows))
+
+
+def write_episodes(path: Path, metrics: NavigationMetrics) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(metrics.episode_rows()).to_csv(path, index=False)
+
+
 def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> NavigationMetrics:
     """:func:`sb3_aux.runs.evaluate_run`, its episodes kept in the run directory: a report re-run
     (or a notebook) reuses them instead of replaying 1000 episodes."""
-    settings = "-".join(f"{key}={value}" for key, value in sorted(env_kwargs.items()))
-    batch = f"_envs{n_envs}" if n_envs > 1 else ""  # a stochastic policy's samples depend on the batch
-    path = run.path / f"evaluation_n{n_episodes}_seed{seed}{batch}{'_' + settings if settings else ''}.csv"
+    path = run.path / evaluation_name(n_episodes, seed, env_kwargs, n_envs)
     if path.is_file():
-        rows = pd.read_csv(path).drop(columns="spl").to_dict("records")
-        return NavigationMetrics(tuple(EpisodeResult(**row) for row in rows))
+        return read_episodes(path)
     metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs, n_envs=n_envs)
-    pd.DataFrame(metrics.episode_rows()).to_csv(path, index=False)
+    write_episodes(path, metrics)
     return metrics
+
+
+def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, env_kwargs: dict,
+                      n_envs: int) -> dict[str, NavigationMetrics]:
+    """:func:`sb3_aux.runs.evaluate_references`, their episodes kept in
+    ``LOG_ROOT/references/<env>/<agent>/`` (the houses take minutes per 1000 episodes: every
+    episode of the task list loads a house)."""
+    name = evaluation_name(n_episodes, seed, env_kwargs, n_envs)
+    paths = {title: log_root / "references" / env_id / agent / name for agent, title in REFERENCE_AGENTS.items()}
+    if all(path.is_file() for path in paths.values()):
+        return {title: read_episodes(path) for title, path in paths.items()}
+    references = runs.evaluate_references(env_id, n_episodes, seed, env_kwargs, n_envs)
+    for title, path in paths.items():
+        write_episodes(path, references[title])
+    return references
 
 
 def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
@@ -90,7 +120,7 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
                                    for run in group]
         for m, group in trained.items()
     }
-    results.update(runs.evaluate_references(env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, plan.eval_envs))
+    results.update(cached_references(plan.log_root, env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, plan.eval_envs))
     table = runs.metrics_table(results)
     table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
     lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "
