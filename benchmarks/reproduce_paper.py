@@ -84,7 +84,8 @@ def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, e
                       n_envs: int) -> dict[str, NavigationMetrics]:
     """:func:`sb3_aux.runs.evaluate_references`, their episodes kept in
     ``LOG_ROOT/references/<env>/<agent>/`` (the houses take minutes per 1000 episodes: every
-    episode of the task list loads a house)."""
+    episode of the task list loads a house). Delete that folder to replay them, e.g. after
+    rebuilding the default dataset."""
     name = evaluation_name(n_episodes, seed, env_kwargs, n_envs)
     paths = {title: log_root / "references" / env_id / agent / name for agent, title in REFERENCE_AGENTS.items()}
     if all(path.is_file() for path in paths.values()):

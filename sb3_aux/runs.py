@@ -360,9 +360,11 @@ def threshold_table(runs_by_name: Mapping[str, Sequence[Run]], threshold: float,
 
 def late_training(episodes: pd.DataFrame, last_frames: int) -> pd.Series:
     """Mean ``success`` and ``length`` of the episodes that ended in the last ``last_frames``
-    frames of the run, and their number (``episodes``). Thousands of episodes near the end of
-    training: a steadier score of where a run ended than one evaluation of its final model,
-    which may be caught in a swing between early terminates and wandering."""
+    frames up to the run's last finished episode, and their number (``episodes``). Thousands of
+    episodes near the end of training: a steadier score of where a run ended than one evaluation
+    of its final model, which may be caught in a swing between early terminates and wandering."""
+    if last_frames <= 0:
+        raise ValueError(f"last_frames must be a positive number of frames, got {last_frames!r}.")
     late = episodes[episodes["frames"] > episodes["frames"].max() - last_frames]
     return pd.Series({"success": late["success"].mean(), "length": late["length"].mean(), "episodes": len(late)})
 

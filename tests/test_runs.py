@@ -71,6 +71,8 @@ def test_late_training_scores_only_the_episodes_that_ended_near_the_end():
     late = runs.late_training(episodes, last_frames=30)  # frames 40, 50, 60: after 60 - 30
     assert late["success"] == pytest.approx(1 / 3) and late["length"] == 6 and late["episodes"] == 3
     assert runs.late_training(episodes, last_frames=100)["success"] == pytest.approx(4 / 6)
+    with pytest.raises(ValueError, match="last_frames must be a positive"):
+        runs.late_training(episodes, last_frames=0)
 
 
 def write_finished_run(path: Path, env_id: str, seed: int, n_timesteps: int, trained: int) -> None:
