@@ -117,7 +117,5 @@ def test_lstm_over_episodes_matches_sb3_contrib_step_by_step() -> None:
     ],
 )
 def test_wrong_observation_space_fails_clearly(space, message) -> None:
-    from stable_baselines3.common.utils import constant_fn
-
     with pytest.raises(ValueError, match=message):
-        NavPolicy(space, spaces.Discrete(5), constant_fn(1e-3))
+        NavPolicy(space, spaces.Discrete(5), lambda _progress: 1e-3)
