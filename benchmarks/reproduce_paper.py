@@ -24,6 +24,7 @@ matplotlib.use("Agg")  # files only; no display on a server
 
 import pandas as pd
 import torch as th
+from filelock import FileLock
 
 from sb3_aux import runs
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
@@ -87,12 +88,17 @@ def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, e
     episode of the task list loads a house). Delete that folder to replay them, e.g. after
     rebuilding the default dataset."""
     name = evaluation_name(n_episodes, seed, env_kwargs, n_envs)
-    paths = {title: log_root / "references" / env_id / agent / name for agent, title in REFERENCE_AGENTS.items()}
-    if all(path.is_file() for path in paths.values()):
-        return {title: read_episodes(path) for title, path in paths.items()}
-    references = runs.evaluate_references(env_id, n_episodes, seed, env_kwargs, n_envs)
-    for title, path in paths.items():
-        write_episodes(path, references[title])
+    folder = log_root / "references" / env_id
+    paths = {title: folder / agent / name for agent, title in REFERENCE_AGENTS.items()}
+    folder.mkdir(parents=True, exist_ok=True)
+    # Two reports started together (one per method, say) would otherwise both replay the
+    # references; the second waits here and reads the first one's files.
+    with FileLock(folder / f"{name}.lock"):
+        if all(path.is_file() for path in paths.values()):
+            return {title: read_episodes(path) for title, path in paths.items()}
+        references = runs.evaluate_references(env_id, n_episodes, seed, env_kwargs, n_envs)
+        for title, path in paths.items():
+            write_episodes(path, references[title])
     return references
 
 
