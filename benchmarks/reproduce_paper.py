@@ -36,7 +36,8 @@ FRAMES = {"VisNav-Real-v0": 1_000_000, "VisNav-House-v0": 1_000_000}
 """Default frames per run: the least issue 6 asks for on 2 CPU cores (the paper: 1e7 and 8e6)."""
 EVALUATION_ENV_KWARGS = {"VisNav-Real-v0": {}, "VisNav-House-v0": {"house_split": "evaluation"}}
 """Evaluation settings per environment: the houses are evaluated on houses 0-99, never trained on."""
-SUCCESS_THRESHOLD = 0.8
+SUCCESS_THRESHOLDS = (0.8,)
+"""Training success rates whose first frame is tabulated: the paper's speed claim is about 0.8."""
 
 
 def markdown_table(table: pd.DataFrame, digits: int = 3) -> str:
@@ -103,7 +104,8 @@ def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, e
 
 
 def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
-                figures: Path, docs: Path, late_frames: int) -> list[str]:
+                figures: Path, docs: Path, late_frames: int,
+                success_thresholds: tuple[float, ...] = SUCCESS_THRESHOLDS, threshold_window: int | None = None) -> list[str]:
     """Markdown (tables, figure links) for one environment; writes its figures."""
     lines = [f"### {env_id}", ""]
     trained = {m: group for m, group in by_method.items() if group}
@@ -143,9 +145,11 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
               "than one evaluation of its final model:", "",
               markdown_table(late), ""]
 
-    thresholds = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, SUCCESS_THRESHOLD, plan.window)
-    lines += [f"Frames until the training success rate (last {plan.window} episodes) first reaches {SUCCESS_THRESHOLD} "
-              "(- : not within the run):", "", markdown_table(thresholds, digits=0), ""]
+    window = threshold_window or plan.window
+    for threshold in success_thresholds:
+        frames = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, threshold, window)
+        lines += [f"Frames until the training success rate (last {window} episodes) first reaches {threshold:g} "
+                  "(- : not within the run):", "", markdown_table(frames, digits=0), ""]
     return lines
 
 
@@ -187,6 +191,11 @@ def main() -> None:
     parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
     parser.add_argument("--late-frames", type=int, default=200_000,
                         help="the training SR table averages the episodes of each run's last LATE_FRAMES frames")
+    parser.add_argument("--success-thresholds", nargs="+", type=float, default=list(SUCCESS_THRESHOLDS),
+                        help="tabulate the frames until the training SR first reaches each (default: the paper's 0.8)")
+    parser.add_argument("--threshold-window", type=int, default=None,
+                        help="training episodes averaged for --success-thresholds (default: the curves' 100, "
+                             "SB3's rollout/success_rate)")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
@@ -195,6 +204,10 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1,
                         help="torch threads (training: rl-zoo3 --num-threads; evaluation)")
     args = parser.parse_args()
+    if not all(0 < threshold <= 1 for threshold in args.success_thresholds):
+        parser.error(f"--success-thresholds are success rates in (0, 1], got {args.success_thresholds}")
+    if args.threshold_window is not None and args.threshold_window < 1:
+        parser.error(f"--threshold-window is a number of episodes, at least 1; got {args.threshold_window}")
     th.set_num_threads(args.threads)
 
     figures = args.results.parent / "results"
@@ -234,7 +247,8 @@ def main() -> None:
                 by_method[method] = [found[seed] for seed in args.seeds if seed in found]
             else:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
-        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames)
+        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
+                                 tuple(args.success_thresholds), args.threshold_window)
     replace_generated(args.results, args.section, "\n".join(generated))
     print(f"wrote {args.results} and {figures}/")
 
