@@ -104,8 +104,8 @@ def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, e
 
 
 def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
-                figures: Path, docs: Path, late_frames: int,
-                success_thresholds: tuple[float, ...] = SUCCESS_THRESHOLDS, threshold_window: int | None = None) -> list[str]:
+                figures: Path, docs: Path, late_frames: int, success_thresholds: tuple[float, ...] = SUCCESS_THRESHOLDS,
+                threshold_window: int | None = None) -> list[str]:
     """Markdown (tables, figure links) for one environment; writes its figures."""
     lines = [f"### {env_id}", ""]
     trained = {m: group for m, group in by_method.items() if group}
@@ -147,9 +147,9 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
 
     window = threshold_window or plan.window
     for threshold in success_thresholds:
-        frames = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, threshold, window)
+        reached = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, threshold, window)
         lines += [f"Frames until the training success rate (last {window} episodes) first reaches {threshold:g} "
-                  "(- : not within the run):", "", markdown_table(frames, digits=0), ""]
+                  "(- : not within the run):", "", markdown_table(reached, digits=0), ""]
     return lines
 
 
