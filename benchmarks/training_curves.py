@@ -21,14 +21,6 @@ import pandas as pd
 from sb3_aux import runs
 
 
-def frame_windows(episodes: pd.DataFrame, marks: list[int], frames: int) -> pd.DataFrame:
-    """Mean ``success`` and ``length`` of the episodes that ended in ``(mark - frames, mark]``,
-    one row per mark (NaN where none did)."""
-    rows = [episodes[(episodes["frames"] > mark - frames) & (episodes["frames"] <= mark)][["success", "length"]]
-            .astype(float).mean() for mark in marks]
-    return pd.DataFrame(rows, index=pd.Index(marks, name="frames"))
-
-
 def curve_cells(run: runs.Run, marks: list[int], window: int, frame_window: int | None = None) -> list[str]:
     """``"SR / length"`` of ``run`` at each mark (over ``window`` episodes, or over the episodes of
     the last ``frame_window`` frames), ``"-"`` beyond the frames it trained."""
@@ -36,7 +28,7 @@ def curve_cells(run: runs.Run, marks: list[int], window: int, frame_window: int 
     if frame_window is None:
         curve = runs.on_grid(runs.learning_curve(episodes, window), np.asarray(marks))
     else:
-        curve = frame_windows(episodes, marks, frame_window)
+        curve = pd.DataFrame([runs.frame_window(episodes, mark, frame_window) for mark in marks], index=marks)
     last = max(episodes["frames"].max(), run.trained_frames or 0)
     return [
         "-" if mark > last or np.isnan(row.success) else f"{row.success:.3f} / {row.length:.0f}"

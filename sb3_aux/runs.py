@@ -365,8 +365,14 @@ def late_training(episodes: pd.DataFrame, last_frames: int) -> pd.Series:
     of its final model, which may be caught in a swing between early terminates and wandering."""
     if last_frames <= 0:
         raise ValueError(f"last_frames must be a positive number of frames, got {last_frames!r}.")
-    late = episodes[episodes["frames"] > episodes["frames"].max() - last_frames]
-    return pd.Series({"success": late["success"].mean(), "length": late["length"].mean(), "episodes": len(late)})
+    return frame_window(episodes, episodes["frames"].max(), last_frames)
+
+
+def frame_window(episodes: pd.DataFrame, end: int, frames: int) -> pd.Series:
+    """Mean ``success`` and ``length`` of the episodes that ended in ``(end - frames, end]``
+    (NaN where none did), and their number (``episodes``)."""
+    ended = episodes[(episodes["frames"] > end - frames) & (episodes["frames"] <= end)]
+    return pd.Series({"success": ended["success"].mean(), "length": ended["length"].mean(), "episodes": len(ended)})
 
 
 def late_training_table(runs_by_name: Mapping[str, Sequence[Run]], last_frames: int) -> pd.DataFrame:

@@ -75,6 +75,15 @@ def test_late_training_scores_only_the_episodes_that_ended_near_the_end():
         runs.late_training(episodes, last_frames=0)
 
 
+def test_frame_window_scores_the_episodes_that_ended_in_it():
+    episodes = pd.DataFrame({"frames": [10, 20, 30, 40, 50, 60], "length": [1, 2, 3, 4, 5, 9],
+                             "success": [True, True, True, False, False, True]})
+    window = runs.frame_window(episodes, end=40, frames=20)  # frames 30 and 40: after 40 - 20, up to 40
+    assert window["success"] == pytest.approx(1 / 2) and window["length"] == 3.5 and window["episodes"] == 2
+    empty = runs.frame_window(episodes, end=100, frames=30)
+    assert empty["episodes"] == 0 and math.isnan(empty["success"])
+
+
 def write_finished_run(path: Path, env_id: str, seed: int, n_timesteps: int, trained: int) -> None:
     """A run directory as rl-zoo3 leaves it after ``sb3-aux train --method ours`` without ``-n``
     (args.yml's ``n_timesteps`` is -1), with a model "trained" for ``trained`` frames."""
