@@ -3,6 +3,7 @@
     python benchmarks/reproduce_paper.py                       # everything, from scratch if no runs exist
     python benchmarks/reproduce_paper.py --report-only         # tables and plots from the finished runs
     python benchmarks/reproduce_paper.py --envs VisNav-Real-v0 --methods ours paac --seeds 1
+    python benchmarks/reproduce_paper.py --report-only --archive docs/results/runs/paper   # ... and keep the runs' records
 
 Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
@@ -10,12 +11,15 @@ notebooks read the same runs). Each finished run's model is evaluated on the fix
 (``--eval-episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
 the episodes are cached beside the run (the reference agents' under LOG_ROOT/references/). The
 script then rewrites the part of docs/RESULTS.md between its markers (tables, frames to SR 0.8)
-and the figures under docs/results/; the prose around them is written by hand.
+and the figures under docs/results/; the prose around them is written by hand. ``--archive`` copies
+what the report read, all but the models, to a log root of its own (docs/results/runs/ is
+committed), from which ``--report-only`` regenerates the same block on any machine.
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 from pathlib import Path
 
 import matplotlib
@@ -82,6 +86,24 @@ def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dic
     return metrics
 
 
+def reference_paths(log_root: Path, env_id: str, name: str) -> dict[str, Path]:
+    """Where :func:`cached_references` keeps each reference agent's episodes, by row name."""
+    return {title: log_root / "references" / env_id / agent / name for agent, title in REFERENCE_AGENTS.items()}
+
+
+def archive(by_method: dict[str, list[runs.Run]], plan: runs.Plan, env_id: str, destination: Path) -> None:
+    """:func:`sb3_aux.runs.archive_run` of every reported run, and the reference episodes beside
+    them: ``destination`` is then a log root that ``--report-only`` reads."""
+    for group in by_method.values():
+        for run in group:
+            runs.archive_run(run, destination)
+    name = evaluation_name(plan.eval_episodes, plan.eval_seed, EVALUATION_ENV_KWARGS[env_id], plan.eval_envs)
+    for source, copy in zip(reference_paths(plan.log_root, env_id, name).values(),
+                            reference_paths(destination, env_id, name).values()):
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(source, copy)
+
+
 def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, env_kwargs: dict,
                       n_envs: int) -> dict[str, NavigationMetrics]:
     """:func:`sb3_aux.runs.evaluate_references`, their episodes kept in
@@ -89,8 +111,8 @@ def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, e
     episode of the task list loads a house). Delete that folder to replay them, e.g. after
     rebuilding the default dataset."""
     name = evaluation_name(n_episodes, seed, env_kwargs, n_envs)
+    paths = reference_paths(log_root, env_id, name)
     folder = log_root / "references" / env_id
-    paths = {title: folder / agent / name for agent, title in REFERENCE_AGENTS.items()}
     folder.mkdir(parents=True, exist_ok=True)
     # Two reports started together (one per method, say) would otherwise both replay the
     # references; the second waits here and reads the first one's files.
@@ -199,6 +221,10 @@ def main() -> None:
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
+    parser.add_argument("--archive", type=Path,
+                        help="also copy every reported run, all but its model (sb3_aux.runs.archive_run), and the "
+                             "reference episodes to this log root, which --report-only reads (runs/ is git-ignored "
+                             "and lives only on its machine)")
     parser.add_argument("--section", default="paper", help="name of the generated block in the results file")
     parser.add_argument("--results", type=Path, default=Path("docs/RESULTS.md"))
     parser.add_argument("--threads", type=int, default=1,
@@ -249,6 +275,8 @@ def main() -> None:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
         generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
                                  tuple(args.success_thresholds), args.threshold_window)
+        if args.archive:
+            archive(by_method, plan, env_id, args.archive)
     replace_generated(args.results, args.section, "\n".join(generated))
     print(f"wrote {args.results} and {figures}/")
 

@@ -10,6 +10,8 @@ Layout (rl-zoo3's ``-f`` layout, one ``-f`` folder per *label*)::
         0.monitor.csv ... <n_envs - 1>.monitor.csv  SB3 Monitor: one file per training env
         <env>/args.yml, config.yml, command.txt   rl-zoo3: flags (seed, -n, -i, ...), hyperparameters
         train.log                                 the command and its output (runs made by train_run)
+        evaluation_*.csv                          cached evaluations (benchmarks/reproduce_paper.py)
+        model.json                                an archived run's stand-in for <env>.zip (archive_run)
     <log_root>/<label>/tensorboard/<env>/AuxA2C_<n>/   TensorBoard (-tb), numbered like the runs
 
 A label is a method name (``ours``, ``paac``, ...) or any experiment name (``ours-finetuned``);
@@ -29,11 +31,13 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import hashlib
 import io
 import json
 import math
 import os
 import shlex
+import shutil
 import zipfile
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
@@ -66,6 +70,10 @@ QUICK_MODE_VARIABLE = "SB3_AUX_QUICK"
 
 EPISODE_COLUMNS = ("frames", "env", "length", "reward", "success")
 """Columns of :func:`load_episodes`."""
+
+MODEL_RECORD = "model.json"
+"""What an archived run keeps of its model (see :func:`archive_run`): ``num_timesteps``, the
+zip's ``sha256`` and ``bytes``."""
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
@@ -145,17 +153,51 @@ class Run:
         return self.path / f"{self.env_id}.zip"
 
     @property
+    def record_path(self) -> Path:
+        return self.path / MODEL_RECORD
+
+    @property
     def trained_frames(self) -> int:
-        """Frames the saved model was trained for (0 without a saved model)."""
-        if not self.model_path.is_file():
-            return 0
-        with zipfile.ZipFile(self.model_path) as archive:
-            return int(json.loads(archive.read("data"))["num_timesteps"])
+        """Frames the saved model was trained for: from the model, else from an archived run's
+        :data:`MODEL_RECORD`; 0 without either (still training, or stopped before saving)."""
+        if self.model_path.is_file():
+            with zipfile.ZipFile(self.model_path) as archive:
+                return int(json.loads(archive.read("data"))["num_timesteps"])
+        if self.record_path.is_file():
+            return int(json.loads(self.record_path.read_text())["num_timesteps"])
+        return 0
 
     @property
     def finished(self) -> bool:
         """The model is saved after its whole budget (rl-zoo3 also saves one on Ctrl-C)."""
         return self.trained_frames >= self.frames
+
+
+def archive_run(run: Run, destination_root: str | Path) -> Run:
+    """Copy a finished run, all but its model (tens of MB), to
+    ``destination_root/<label>/<algo>/<env>_<id>/``: args and config, monitor files, cached
+    evaluations, ``train.log``, and :data:`MODEL_RECORD` in the model's place. The copy is a run
+    under the log root ``destination_root``: its curves, thresholds and cached evaluations report
+    as the original's do, but it cannot be evaluated anew or fine-tuned from. Archiving a run
+    again (or an archived run) overwrites its copy.
+
+    :return: the archived run
+    :raises ValueError: when the run is not finished
+    """
+    if not run.finished:
+        raise ValueError(f"{run.path} is not finished ({run.trained_frames:,} of {run.frames:,} frames): only a "
+                         "finished run can be archived")
+    destination = Path(destination_root) / run.path.relative_to(run.path.parents[2])
+    if destination.resolve() == run.path.resolve():
+        raise ValueError(f"{run.path} is already under {destination_root}: archive it to another log root")
+    # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record.
+    shutil.copytree(run.path, destination, ignore=shutil.ignore_patterns(run.model_path.name, "*.lock"),
+                    dirs_exist_ok=True)
+    if run.model_path.is_file():
+        model = run.model_path.read_bytes()
+        record = {"num_timesteps": run.trained_frames, "sha256": hashlib.sha256(model).hexdigest(), "bytes": len(model)}
+        (destination / MODEL_RECORD).write_text(json.dumps(record, indent=2) + "\n")
+    return Run.load(destination)
 
 
 def find_runs(log_root: str | Path, label: str | None = None, env_id: str | None = None) -> list[Run]:
@@ -431,6 +473,10 @@ def evaluate_run(
 
     :param n_envs: environments playing the task list at once (batched predictions)
     """
+    if not run.model_path.is_file() and run.record_path.is_file():
+        raise FileNotFoundError(f"{run.path} is an archived run (its {MODEL_RECORD} stands for the model): it reports the "
+                                "evaluations cached in it but cannot play new ones; retrain it with the same settings "
+                                "for a model")
     model = load_model(str(run.model_path), run.algo, device)
     with _made_envs(run.env_id, {**run.env_kwargs, **(env_kwargs or {})}, n_envs) as envs:
         return evaluate_navigation(model, envs, n_episodes=n_episodes, seed=seed, deterministic=deterministic)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import zipfile
@@ -217,3 +218,35 @@ def test_notebook_plan_follows_the_quick_mode_variable(monkeypatch):
     monkeypatch.delenv(runs.QUICK_MODE_VARIABLE)
     assert runs.notebook_plan() is runs.FULL_PLAN
     assert runs.FULL_PLAN.frames is None and not runs.FULL_PLAN.hyperparams  # the paper's budgets and Table 1
+
+
+def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, room_dataset, tmp_path):  # noqa: F811
+    root, hyperparams, (first, _) = room_runs
+    archived = runs.archive_run(first, tmp_path / "archive")
+    assert archived.path == tmp_path / "archive" / "ours" / "aux_a2c" / f"{REAL}_1"
+    assert not archived.model_path.exists() and first.model_path.is_file()  # the original keeps its model
+    record = json.loads(archived.record_path.read_text())
+    model = first.model_path.read_bytes()
+    assert record["num_timesteps"] == FRAMES and record["bytes"] == len(model)
+    assert record["sha256"] == hashlib.sha256(model).hexdigest()
+    assert archived.finished and archived.trained_frames == FRAMES and archived.hyperparams == hyperparams
+    pd.testing.assert_frame_equal(runs.load_episodes(archived), runs.load_episodes(first))
+    assert (archived.path / "train.log").read_text() == (first.path / "train.log").read_text()
+
+    # Reports load it as a finished run of the same settings rather than retraining it ...
+    spec = runs.RunSpec("ours", REAL, 1, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset))
+    assert runs.train_or_load(tmp_path / "archive", spec) == archived
+    # ... but new evaluations need the model.
+    with pytest.raises(FileNotFoundError, match="archived run"):
+        runs.evaluate_run(archived, 1)
+    assert runs.archive_run(archived, tmp_path / "again").record_path.read_text() == archived.record_path.read_text()
+    with pytest.raises(ValueError, match="already under"):
+        runs.archive_run(archived, tmp_path / "archive")
+
+
+def test_only_finished_runs_are_archived(tmp_path):
+    write_finished_run(tmp_path / "logs" / "ours" / "aux_a2c" / f"{REAL}_1", REAL, 1, 1000, trained=999)
+    (stopped,) = runs.find_runs(tmp_path / "logs")
+    with pytest.raises(ValueError, match="not finished"):
+        runs.archive_run(stopped, tmp_path / "archive")
+    assert not (tmp_path / "archive").exists()
