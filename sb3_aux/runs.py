@@ -178,26 +178,42 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
     ``destination_root/<label>/<algo>/<env>_<id>/``: args and config, monitor files, cached
     evaluations, ``train.log``, and :data:`MODEL_RECORD` in the model's place. The copy is a run
     under the log root ``destination_root``: its curves, thresholds and cached evaluations report
-    as the original's do, but it cannot be evaluated anew or fine-tuned from. Archiving a run
-    again (or an archived run) overwrites its copy.
+    as the original's do, but it cannot be evaluated anew or fine-tuned from.
+
+    Archiving the same model again overwrites its copy, wherever it is. Where ``<env>_<id>``
+    already holds another model's record (a run of another machine, numbered there), the copy
+    takes the next free id, as rl-zoo3 numbers runs.
 
     :return: the archived run
-    :raises ValueError: when the run is not finished
+    :raises ValueError: when the run is not finished, or already under ``destination_root``
     """
     if not run.finished:
         raise ValueError(f"{run.path} is not finished ({run.trained_frames:,} of {run.frames:,} frames): only a "
                          "finished run can be archived")
-    destination = Path(destination_root) / run.path.relative_to(run.path.parents[2])
+    folder = Path(destination_root) / run.label / run.algo
+    destination = folder / run.path.name
     if destination.resolve() == run.path.resolve():
         raise ValueError(f"{run.path} is already under {destination_root}: archive it to another log root")
+    record = _model_record(run)
+    archived = {path: Run.load(path) for path in folder.glob(f"{run.env_id}_*")}
+    same_model = [path for path, copy in archived.items() if _model_record(copy) == record]
+    if same_model:
+        destination = same_model[0]
+    elif destination.exists():
+        destination = folder / f"{run.env_id}_{max(copy.run_id for copy in archived.values()) + 1}"
     # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record.
     shutil.copytree(run.path, destination, ignore=shutil.ignore_patterns(run.model_path.name, "*.lock"),
                     dirs_exist_ok=True)
+    (destination / MODEL_RECORD).write_text(json.dumps(record, indent=2) + "\n")
+    return Run.load(destination)
+
+
+def _model_record(run: Run) -> dict[str, Any] | None:
+    """:data:`MODEL_RECORD`'s content for ``run``: of its model, else its own record (None: neither)."""
     if run.model_path.is_file():
         model = run.model_path.read_bytes()
-        record = {"num_timesteps": run.trained_frames, "sha256": hashlib.sha256(model).hexdigest(), "bytes": len(model)}
-        (destination / MODEL_RECORD).write_text(json.dumps(record, indent=2) + "\n")
-    return Run.load(destination)
+        return {"num_timesteps": run.trained_frames, "sha256": hashlib.sha256(model).hexdigest(), "bytes": len(model)}
+    return json.loads(run.record_path.read_text()) if run.record_path.is_file() else None
 
 
 def find_runs(log_root: str | Path, label: str | None = None, env_id: str | None = None) -> list[Run]:

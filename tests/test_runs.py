@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import shutil
 import zipfile
 from pathlib import Path
 
@@ -242,6 +243,22 @@ def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, 
     assert runs.archive_run(archived, tmp_path / "again").record_path.read_text() == archived.record_path.read_text()
     with pytest.raises(ValueError, match="already under"):
         runs.archive_run(archived, tmp_path / "archive")
+
+
+def test_archiving_another_model_with_a_taken_id_keeps_both(room_runs, tmp_path):
+    _, _, (first, second) = room_runs
+    archived_first = runs.archive_run(first, tmp_path / "archive")
+    # Seed 2 numbered 1 on another machine: the archive's <env>_1 is seed 1's, so it becomes <env>_2.
+    elsewhere = tmp_path / "elsewhere" / "ours" / "aux_a2c" / f"{REAL}_1"
+    shutil.copytree(second.path, elsewhere)
+    archived_second = runs.archive_run(runs.Run.load(elsewhere), tmp_path / "archive")
+    assert archived_second.path.name == f"{REAL}_2" and archived_second.seed == 2
+    assert runs.find_runs(tmp_path / "archive") == [archived_first, archived_second]
+    assert archived_first.seed == 1 and archived_first.record_path.read_text() != archived_second.record_path.read_text()
+    # The same models again: their copies are overwritten, wherever they are.
+    assert runs.archive_run(first, tmp_path / "archive").path == archived_first.path
+    assert runs.archive_run(runs.Run.load(elsewhere), tmp_path / "archive").path == archived_second.path
+    assert len(runs.find_runs(tmp_path / "archive")) == 2
 
 
 def test_only_finished_runs_are_archived(tmp_path):
