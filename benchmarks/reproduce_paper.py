@@ -234,6 +234,9 @@ def main() -> None:
         parser.error(f"--success-thresholds are success rates in (0, 1], got {args.success_thresholds}")
     if args.threshold_window is not None and args.threshold_window < 1:
         parser.error(f"--threshold-window is a number of episodes, at least 1; got {args.threshold_window}")
+    if args.archive and args.include_stopped:
+        parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
+                     "drop --include-stopped")
     th.set_num_threads(args.threads)
 
     figures = args.results.parent / "results"
