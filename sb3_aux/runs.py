@@ -281,9 +281,9 @@ class RunSpec:
             argv += ["-i", str(self.trained_agent)]
         return argv + list(self.extra_args)
 
-    def made(self, run: Run) -> bool:
-        """Whether ``run`` is a finished run of these settings: environment, seed, frame budget,
-        ``-params``, ``--env-kwargs`` and ``-i`` (not ``extra_args``)."""
+    def matches(self, run: Run) -> bool:
+        """Whether ``run`` has these settings: environment, seed, frame budget, ``-params``,
+        ``--env-kwargs`` and ``-i`` (not ``extra_args``)."""
         return (
             run.env_id == self.env_id
             and run.seed == self.seed
@@ -291,8 +291,11 @@ class RunSpec:
             and run.hyperparams == dict(self.hyperparams)
             and run.env_kwargs == dict(self.env_kwargs)
             and _same_path(run.trained_agent, self.trained_agent)
-            and run.finished
         )
+
+    def made(self, run: Run) -> bool:
+        """Whether ``run`` is a finished run of these settings (:meth:`matches`)."""
+        return self.matches(run) and run.finished
 
 
 def train_run(log_root: str | Path, spec: RunSpec) -> Run:
@@ -303,6 +306,9 @@ def train_run(log_root: str | Path, spec: RunSpec) -> Run:
     later flags do in argparse). TensorBoard logs go to ``LOG_ROOT/LABEL/tensorboard``. The
     command and what it prints go to the run's ``train.log`` rather than flooding a notebook
     (rl-zoo3's ``command.txt`` holds this process's command line, e.g. the Jupyter kernel's).
+
+    Other trainers may make runs of the same label meanwhile (other seeds, say); start them a few
+    seconds apart, since rl-zoo3 numbers a run when it starts and creates its folder a moment later.
 
     :return: the new run
     :raises RuntimeError: when the command fails (with the end of its output)
@@ -316,9 +322,12 @@ def train_run(log_root: str | Path, spec: RunSpec) -> Run:
             status = sb3_aux_main(argv)
     except (Exception, SystemExit) as error:  # SystemExit: rl-zoo3's argparse rejected a flag
         raise RuntimeError(f"{command} failed:\n{output.getvalue()[-4000:]}") from error
-    new_runs = [run for run in find_runs(Path(log_root), spec.label, spec.env_id) if run.path not in before]
+    # Another trainer of the same label may have started runs meanwhile: ours is the new one of these settings.
+    new_runs = [run for run in find_runs(Path(log_root), spec.label, spec.env_id)
+                if run.path not in before and spec.matches(run)]
     if status != 0 or len(new_runs) != 1:
-        raise RuntimeError(f"{command} failed (exit status {status}):\n{output.getvalue()[-4000:]}")
+        found = f"; {len(new_runs)} new runs of these settings" if status == 0 else ""
+        raise RuntimeError(f"{command} failed (exit status {status}{found}):\n{output.getvalue()[-4000:]}")
     (new_runs[0].path / "train.log").write_text(f"{command}\n\n{output.getvalue()}")
     return new_runs[0]
 

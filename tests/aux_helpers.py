@@ -7,6 +7,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+import yaml
+from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.envs.dataset_format import write_dataset
@@ -97,3 +99,21 @@ def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 
         device="cpu",
         **options,
     )
+
+
+class SiblingRunCallback(BaseCallback):
+    """Lays out another run's folder, ``run_folder``, as this run starts training: what a second
+    trainer of the same label does meanwhile (rl-zoo3 numbers it next)."""
+
+    def __init__(self, run_folder: str, env_id: str, seed: int):
+        super().__init__()
+        self.run_folder, self.env_id, self.seed = Path(run_folder), env_id, seed
+
+    def _on_training_start(self) -> None:
+        (self.run_folder / self.env_id).mkdir(parents=True)
+        args = {"algo": "aux_a2c", "env": self.env_id, "seed": self.seed, "n_timesteps": 1000}
+        (self.run_folder / self.env_id / "args.yml").write_text(yaml.dump(args))
+        (self.run_folder / self.env_id / "config.yml").write_text(yaml.dump({"aux_tasks": "ours"}))
+
+    def _on_step(self) -> bool:
+        return True

@@ -185,6 +185,16 @@ def test_evaluate_runs_beside_the_references(room_runs, room_dataset):  # noqa: 
     assert far and by_length.loc["Ours", f">2 ({3 - near})"] == pytest.approx(np.mean(far))
 
 
+def test_a_run_is_told_from_another_trainer_s_run_of_its_label(room_dataset, tmp_path):  # noqa: F811
+    sibling = tmp_path / "ours" / "aux_a2c" / f"{REAL}_9"
+    callback = {"aux_helpers.SiblingRunCallback": {"run_folder": str(sibling), "env_id": REAL, "seed": 2}}
+    spec = runs.RunSpec("ours", REAL, 1, FRAMES, hyperparams={**TINY, "callback": [callback]},
+                        env_kwargs=room_env_kwargs(room_dataset))
+    made = runs.train_run(tmp_path, spec)
+    assert made.path.name == f"{REAL}_1" and made.seed == 1 and (made.path / "train.log").is_file()
+    assert [run.path for run in runs.find_runs(tmp_path)] == [made.path, sibling]
+
+
 def flat_parameters(model: AuxA2C) -> th.Tensor:
     return th.cat([p.detach().flatten() for p in model.policy.parameters()])
 
