@@ -103,7 +103,7 @@ def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 
 
 class SiblingRunCallback(BaseCallback):
     """Lays out another run's folder, ``run_folder``, as this run starts training: what a second
-    trainer of the same label does meanwhile (rl-zoo3 numbers it next)."""
+    trainer of the same label does meanwhile."""
 
     def __init__(self, run_folder: str, env_id: str, seed: int):
         super().__init__()

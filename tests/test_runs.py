@@ -232,7 +232,7 @@ def test_notebook_plan_follows_the_quick_mode_variable(monkeypatch):
 
 
 def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, room_dataset, tmp_path):  # noqa: F811
-    root, hyperparams, (first, _) = room_runs
+    _, hyperparams, (first, _) = room_runs
     archived = runs.archive_run(first, tmp_path / "archive")
     assert archived.path == tmp_path / "archive" / "ours" / "aux_a2c" / f"{REAL}_1"
     assert not archived.model_path.exists() and first.model_path.is_file()  # the original keeps its model
