@@ -4,6 +4,7 @@
     python benchmarks/reproduce_paper.py --report-only         # tables and plots from the finished runs
     python benchmarks/reproduce_paper.py --envs VisNav-Real-v0 --methods ours paac --seeds 1
     python benchmarks/reproduce_paper.py --report-only --archive docs/results/runs/paper   # ... and keep the runs' records
+    python benchmarks/reproduce_paper.py --checkpoint-frames 100000 --checkpoint-eval 200 0.05   # ... and checkpoints
 
 Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
@@ -14,11 +15,18 @@ script then rewrites the part of docs/RESULTS.md between its markers (tables, fr
 and the figures under docs/results/; the prose around them is written by hand. ``--archive`` copies
 what the report read, all but the models, to a log root of its own (docs/results/runs/ is
 committed), from which ``--report-only`` regenerates the same block on any machine.
+
+With ``--checkpoint-frames`` every run also saves a checkpoint that often (rl-zoo3's ``--save-freq``;
+it does not change what is trained), and ``--checkpoint-eval EPISODES TAU`` evaluates each
+checkpoint at one fixed curriculum complexity TAU: the frames until a method reaches an SR there.
+Under a curriculum the training SR cannot show that, since each episode's difficulty moves with
+the curriculum (a success gate raises tau whenever the training SR reaches its threshold).
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import shutil
 from pathlib import Path
 
@@ -75,15 +83,32 @@ def write_episodes(path: Path, metrics: NavigationMetrics) -> None:
     pd.DataFrame(metrics.episode_rows()).to_csv(path, index=False)
 
 
-def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> NavigationMetrics:
-    """:func:`sb3_aux.runs.evaluate_run`, its episodes kept in the run directory: a report re-run
-    (or a notebook) reuses them instead of replaying 1000 episodes."""
-    path = run.path / evaluation_name(n_episodes, seed, env_kwargs, n_envs)
+CHECKPOINT_EVALUATION_PREFIX = "checkpoint"
+"""A checkpoint's cached evaluation is ``checkpoint<frames>_<evaluation_name>`` in its run directory."""
+
+
+def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict, n_envs: int,
+                      checkpoint: int | None = None) -> NavigationMetrics:
+    """:func:`sb3_aux.runs.evaluate_run` (of the final model, or of the ``checkpoint`` saved at
+    these frames), its episodes kept in the run directory: a report re-run (or a notebook)
+    reuses them instead of replaying 1000 episodes."""
+    name = evaluation_name(n_episodes, seed, env_kwargs, n_envs)
+    path = run.path / (name if checkpoint is None else f"{CHECKPOINT_EVALUATION_PREFIX}{checkpoint}_{name}")
     if path.is_file():
         return read_episodes(path)
-    metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs, n_envs=n_envs)
+    metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs, n_envs=n_envs, checkpoint=checkpoint)
     write_episodes(path, metrics)
     return metrics
+
+
+def checkpoint_evaluations(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict,
+                           n_envs: int) -> dict[int, NavigationMetrics]:
+    """:func:`cached_evaluation` of every checkpoint of ``run``, by frames: its checkpoint files, and
+    the checkpoints whose evaluations are cached (an archived run keeps those, not the files)."""
+    pattern = f"{CHECKPOINT_EVALUATION_PREFIX}*_{evaluation_name(n_episodes, seed, env_kwargs, n_envs)}"
+    cached = {int(path.name.split("_", 1)[0][len(CHECKPOINT_EVALUATION_PREFIX):]) for path in run.path.glob(pattern)}
+    return {frames: cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs, checkpoint=frames)
+            for frames in sorted(cached | set(run.checkpoints))}
 
 
 def reference_paths(log_root: Path, env_id: str, name: str) -> dict[str, Path]:
@@ -175,6 +200,38 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
     return lines
 
 
+def first_reaching(by_frames: dict[int, NavigationMetrics], threshold: float) -> float:
+    """The frames of the first checkpoint whose SR reaches ``threshold``; NaN if none does."""
+    return next((float(frames) for frames, metrics in by_frames.items() if metrics.SR >= threshold), math.nan)
+
+
+def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs.Plan, n_episodes: int, tau: float,
+                     success_thresholds: tuple[float, ...]) -> list[str]:
+    """Markdown: the SR of every checkpoint at complexity ``tau``, and the frames until it first
+    reaches each threshold."""
+    env_kwargs = {**EVALUATION_ENV_KWARGS[env_id], "complexity": tau}
+    evaluations = {m: {run.seed: checkpoint_evaluations(run, n_episodes, plan.eval_seed, env_kwargs, plan.eval_envs)
+                       for run in group}
+                   for m, group in trained.items()}
+    success = pd.DataFrame.from_dict(
+        {f"{runs.METHOD_TITLES[m]} seed {seed}": {frames: metrics.SR for frames, metrics in by_frames.items()}
+         for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()},
+        orient="index")
+    success = success[sorted(success.columns)].rename(columns=lambda frames: f"{frames:,}")
+    lines = [f"Checkpoints evaluated at tau {tau:g}: {n_episodes} episodes of the fixed task list "
+             f"(seed {plan.eval_seed}), stochastic policy, {plan.eval_envs} envs per batch; SR by frames trained "
+             "(- : no checkpoint there):", "", markdown_table(success), ""]
+    for threshold in success_thresholds:
+        reached = pd.DataFrame.from_dict(
+            {runs.METHOD_TITLES[m]: {f"seed {seed}": first_reaching(by_frames, threshold)
+                                     for seed, by_frames in by_seed.items()}
+             for m, by_seed in evaluations.items()},
+            orient="index")
+        lines += [f"Frames until a checkpoint's SR at tau {tau:g} first reaches {threshold:g} (- : no checkpoint did):",
+                  "", markdown_table(reached, digits=0), ""]
+    return lines
+
+
 def replace_generated(document: Path, section: str, generated: str) -> None:
     """Put ``generated`` between the markers of ``section`` in ``document`` (appended with them if absent)."""
     text = document.read_text() if document.exists() else ""
@@ -218,6 +275,13 @@ def main() -> None:
     parser.add_argument("--threshold-window", type=int, default=None,
                         help="training episodes averaged for --success-thresholds (default: the curves' 100, "
                              "SB3's rollout/success_rate)")
+    parser.add_argument("--checkpoint-frames", type=int,
+                        help="every run also saves a checkpoint every CHECKPOINT_FRAMES frames (rl-zoo3 --save-freq; "
+                             "a finished run without them is reused as it is)")
+    parser.add_argument("--checkpoint-eval", nargs=2, type=float, metavar=("EPISODES", "TAU"),
+                        help="evaluate every checkpoint on EPISODES episodes of the fixed task list at curriculum "
+                             "complexity TAU, and tabulate the frames until that SR first reaches each "
+                             "--success-thresholds")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
@@ -234,6 +298,12 @@ def main() -> None:
         parser.error(f"--success-thresholds are success rates in (0, 1], got {args.success_thresholds}")
     if args.threshold_window is not None and args.threshold_window < 1:
         parser.error(f"--threshold-window is a number of episodes, at least 1; got {args.threshold_window}")
+    if args.checkpoint_frames is not None and args.checkpoint_frames < 1:
+        parser.error(f"--checkpoint-frames is a number of frames, at least 1; got {args.checkpoint_frames}")
+    if args.checkpoint_eval and not (args.checkpoint_eval[0] >= 1 and args.checkpoint_eval[0].is_integer()
+                                     and 0 <= args.checkpoint_eval[1] <= 1):
+        parser.error(f"--checkpoint-eval is EPISODES (a whole number, at least 1) and TAU (in [0, 1]); "
+                     f"got {args.checkpoint_eval}")
     if args.archive and args.include_stopped:
         parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
                      "drop --include-stopped")
@@ -261,12 +331,13 @@ def main() -> None:
     if args.wrong_terminate_reward is not None:
         env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}
         label_suffix += f"-wrong{args.wrong_terminate_reward:g}"
+    checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
     generated = []
     for env_id in args.envs:
         frames = int(args.frames or FRAMES[env_id])
         plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=hyperparams,
                          env_kwargs=env_kwargs, eval_episodes=args.eval_episodes, eval_envs=args.eval_envs,
-                         train_args=("--num-threads", str(args.threads)))
+                         train_args=("--num-threads", str(args.threads), *checkpoint_args))
         by_method = {}
         for method in args.methods:
             label = method + label_suffix
@@ -278,6 +349,10 @@ def main() -> None:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
         generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
                                  tuple(args.success_thresholds), args.threshold_window)
+        if args.checkpoint_eval:
+            trained = {m: group for m, group in by_method.items() if group}
+            generated += checkpoint_lines(env_id, trained, plan, int(args.checkpoint_eval[0]), args.checkpoint_eval[1],
+                                          tuple(args.success_thresholds))
         if args.archive:
             archive(by_method, plan, env_id, args.archive)
     replace_generated(args.results, args.section, "\n".join(generated))

@@ -12,6 +12,7 @@ Layout (rl-zoo3's ``-f`` layout, one ``-f`` folder per *label*)::
         train.log                                 the command and its output (runs made by train_run)
         evaluation_*.csv                          cached evaluations (benchmarks/reproduce_paper.py)
         model.json                                an archived run's stand-in for <env>.zip (archive_run)
+        rl_model_<frames>_steps.zip               checkpoints (rl-zoo3's --save-freq, SB3's CheckpointCallback)
     <log_root>/<label>/tensorboard/<env>/AuxA2C_<n>/   TensorBoard (-tb), numbered like the runs
 
 A label is a method name (``ours``, ``paac``, ...) or any experiment name (``ours-finetuned``);
@@ -70,6 +71,10 @@ QUICK_MODE_VARIABLE = "SB3_AUX_QUICK"
 
 EPISODE_COLUMNS = ("frames", "env", "length", "reward", "success")
 """Columns of :func:`load_episodes`."""
+
+CHECKPOINT_PATTERN = "rl_model_*_steps.zip"
+"""Checkpoints of ``sb3-aux train --save-freq N`` (rl-zoo3's ``CheckpointCallback``, prefix ``rl_model``), in the
+run directory; ``*`` is the frames (``num_timesteps``) the checkpoint was saved at."""
 
 MODEL_RECORD = "model.json"
 """What an archived run keeps of its model (see :func:`archive_run`): ``num_timesteps``, the
@@ -153,6 +158,15 @@ class Run:
         return self.path / f"{self.env_id}.zip"
 
     @property
+    def checkpoints(self) -> dict[int, Path]:
+        """The run's checkpoints (:data:`CHECKPOINT_PATTERN`), frames -> model file, by frames. SB3
+        saves one as the frame is collected, before the update on the rollout that frame ends: the
+        checkpoint at ``N`` frames has learned from the rollouts before, even at the last frame."""
+        prefix, suffix = CHECKPOINT_PATTERN.split("*")
+        found = {int(path.name[len(prefix):-len(suffix)]): path for path in self.path.glob(CHECKPOINT_PATTERN)}
+        return dict(sorted(found.items()))
+
+    @property
     def record_path(self) -> Path:
         return self.path / MODEL_RECORD
 
@@ -174,7 +188,7 @@ class Run:
 
 
 def archive_run(run: Run, destination_root: str | Path) -> Run:
-    """Copy a finished run, all but its model (tens of MB), to
+    """Copy a finished run, all but its model and checkpoints (tens of MB each), to
     ``destination_root/<label>/<algo>/<env>_<id>/``: args and config, monitor files, cached
     evaluations, ``train.log``, and :data:`MODEL_RECORD` in the model's place. The copy is a run
     under the log root ``destination_root``: its curves, thresholds and cached evaluations report
@@ -201,9 +215,10 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
         destination = same_model[0]
     elif destination.exists():
         destination = folder / f"{run.env_id}_{max(copy.run_id for copy in archived.values()) + 1}"
-    # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record.
-    shutil.copytree(run.path, destination, ignore=shutil.ignore_patterns(run.model_path.name, "*.lock"),
-                    dirs_exist_ok=True)
+    # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record, and the
+    # checkpoints, whose cached evaluations are kept.
+    shutil.copytree(run.path, destination,
+                    ignore=shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock"), dirs_exist_ok=True)
     (destination / MODEL_RECORD).write_text(json.dumps(record, indent=2) + "\n")
     return Run.load(destination)
 
@@ -492,17 +507,26 @@ def evaluate_run(
     deterministic: bool = False,
     device: str = "cpu",
     n_envs: int = 1,
+    checkpoint: int | None = None,
 ) -> NavigationMetrics:
     """:func:`~sb3_aux.evaluation.evaluate_navigation` of the run's saved model on its environment,
     built with the run's ``--env-kwargs`` updated by ``env_kwargs``.
 
     :param n_envs: environments playing the task list at once (batched predictions)
+    :param checkpoint: evaluate the checkpoint saved at these frames (:attr:`Run.checkpoints`) instead
     """
     if not run.model_path.is_file() and run.record_path.is_file():
         raise FileNotFoundError(f"{run.path} is an archived run (its {MODEL_RECORD} stands for the model): it reports the "
                                 "evaluations cached in it but cannot play new ones; retrain it with the same settings "
                                 "for a model")
-    model = load_model(str(run.model_path), run.algo, device)
+    model_path = run.model_path
+    if checkpoint is not None:
+        if checkpoint not in run.checkpoints:
+            raise ValueError(f"{run.path} has no checkpoint at {checkpoint:,} frames; it has "
+                             f"{', '.join(f'{frames:,}' for frames in run.checkpoints) or 'none'} (train it with "
+                             "--save-freq for checkpoints)")
+        model_path = run.checkpoints[checkpoint]
+    model = load_model(str(model_path), run.algo, device)
     with _made_envs(run.env_id, {**run.env_kwargs, **(env_kwargs or {})}, n_envs) as envs:
         return evaluate_navigation(model, envs, n_episodes=n_episodes, seed=seed, deterministic=deterministic)
 

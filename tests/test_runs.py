@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import math
 import shutil
@@ -23,6 +24,7 @@ from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
 REAL, HOUSE = "VisNav-Real-v0", "VisNav-House-v0"
 TINY = {"n_envs": 2, "n_steps": 5, "replay_buffer_size": 60, "replay_batch_size": 2, "replay_sequence_length": 4}
 FRAMES = 100
+CHECKPOINT_FRAMES = 50
 
 
 def write_monitor(folder: Path, env: int, episodes: list[tuple[float, int]]) -> None:
@@ -113,11 +115,14 @@ def test_full_budget_runs_are_found_from_the_hyperparameter_file(tmp_path):
 
 @pytest.fixture(scope="module")
 def room_runs(room_dataset, tmp_path_factory):  # noqa: F811
-    """Two seeds of "ours" on the tiny room, made by sb3-aux train; monitors also log is_success."""
+    """Two seeds of "ours" on the tiny room, made by sb3-aux train; monitors also log is_success;
+    checkpoints every CHECKPOINT_FRAMES."""
     root = tmp_path_factory.mktemp("logs")
     hyperparams = {**TINY, "monitor_kwargs": {"info_keywords": ("is_success",)}}
     made = [
-        runs.train_or_load(root, runs.RunSpec("ours", REAL, seed, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset)))
+        runs.train_or_load(root, runs.RunSpec("ours", REAL, seed, FRAMES, hyperparams=hyperparams,
+                                              env_kwargs=room_env_kwargs(room_dataset),
+                                              extra_args=("--save-freq", str(CHECKPOINT_FRAMES))))
         for seed in (1, 2)
     ]
     return root, hyperparams, made
@@ -199,6 +204,38 @@ def flat_parameters(model: AuxA2C) -> th.Tensor:
     return th.cat([p.detach().flatten() for p in model.policy.parameters()])
 
 
+def test_checkpoints_leave_the_run_unchanged_and_are_evaluated(room_runs, room_dataset, tmp_path):  # noqa: F811
+    _, hyperparams, (first, second) = room_runs
+    assert list(first.checkpoints) == [CHECKPOINT_FRAMES, FRAMES]
+    plain = runs.train_run(tmp_path, runs.RunSpec("ours", REAL, 1, FRAMES, hyperparams=hyperparams,
+                                                  env_kwargs=room_env_kwargs(room_dataset)))
+    assert plain.checkpoints == {}
+    # Saving checkpoints draws no random numbers: the same episodes and weights as without them.
+    pd.testing.assert_frame_equal(runs.load_episodes(plain), runs.load_episodes(first))
+    final = flat_parameters(AuxA2C.load(first.model_path))
+    assert th.equal(flat_parameters(AuxA2C.load(plain.model_path)), final)
+    # A checkpoint is saved as its frame is collected, before the update on that rollout: even the last one is
+    # not the final model.
+    saved = [flat_parameters(AuxA2C.load(path)) for path in first.checkpoints.values()]
+    assert not th.equal(saved[0], saved[1]) and not th.equal(saved[1], final)
+
+    # Evaluating a checkpoint plays that model: here seed 2's final one, whose initial weights differ.
+    swapped = runs.Run.load(shutil.copytree(first.path, tmp_path / "swapped" / first.path.name))
+    shutil.copyfile(second.model_path, swapped.checkpoints[CHECKPOINT_FRAMES])
+
+    def played(run: runs.Run, checkpoint: int | None = None) -> pd.DataFrame:
+        metrics = runs.evaluate_run(run, 5, seed=5, env_kwargs={"max_episode_steps": 20}, checkpoint=checkpoint)
+        return pd.DataFrame(metrics.episode_rows())
+
+    at_checkpoint = played(swapped, CHECKPOINT_FRAMES)
+    pd.testing.assert_frame_equal(at_checkpoint, played(second))
+    assert not at_checkpoint.equals(played(swapped))
+    with pytest.raises(ValueError, match="no checkpoint at 70 frames; it has 50, 100"):
+        runs.evaluate_run(first, 1, checkpoint=70)
+    with pytest.raises(ValueError, match="has none .*--save-freq"):
+        runs.evaluate_run(plain, 1, checkpoint=CHECKPOINT_FRAMES)
+
+
 def test_finetuning_with_i_continues_the_pretrained_model(room_runs, room_dataset, tmp_path):  # noqa: F811
     _, _, (scratch, _) = room_runs
     house = {"house_seed": 0, "resolution": 48}
@@ -236,6 +273,7 @@ def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, 
     archived = runs.archive_run(first, tmp_path / "archive")
     assert archived.path == tmp_path / "archive" / "ours" / "aux_a2c" / f"{REAL}_1"
     assert not archived.model_path.exists() and first.model_path.is_file()  # the original keeps its model
+    assert archived.checkpoints == {} and list(first.checkpoints) == [CHECKPOINT_FRAMES, FRAMES]
     record = json.loads(archived.record_path.read_text())
     model = first.model_path.read_bytes()
     assert record["num_timesteps"] == FRAMES and record["bytes"] == len(model)
@@ -277,3 +315,28 @@ def test_only_finished_runs_are_archived(tmp_path):
     with pytest.raises(ValueError, match="not finished"):
         runs.archive_run(stopped, tmp_path / "archive")
     assert not (tmp_path / "archive").exists()
+
+
+def reproduce_paper_script():
+    """benchmarks/reproduce_paper.py as a module (benchmarks/ is a folder of scripts, not a package)."""
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduce_paper.py"
+    spec = importlib.util.spec_from_file_location("reproduce_paper", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_runs, tmp_path):
+    root, _, made = room_runs
+    reproduce_paper = reproduce_paper_script()
+    plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams={}, env_kwargs={}, eval_episodes=3)
+    lines = reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.0,))
+    report = "\n".join(lines)
+    assert "|  | 50 | 100 |\n|---|---|---|\n| Ours seed 1 | " in report and "\n| Ours seed 2 | " in report
+    assert "|  | seed 1 | seed 2 |\n|---|---|---|\n| Ours | 50 | 50 |" in report  # SR 0: the first checkpoint
+    cached = sorted(path.name for path in made[0].path.glob("checkpoint*"))
+    assert cached == [f"checkpoint{frames}_evaluation_n3_seed0_complexity=0.5.csv" for frames in (100, 50)]
+
+    archived = [runs.archive_run(run, tmp_path / "archive") for run in made]
+    assert all(run.checkpoints == {} for run in archived)  # no checkpoint files, their evaluations only
+    assert reproduce_paper.checkpoint_lines(REAL, {"ours": archived}, plan, 3, 0.5, (0.0,)) == lines
