@@ -18,7 +18,8 @@ committed), from which ``--report-only`` regenerates the same block on any machi
 
 With ``--checkpoint-frames`` every run also saves a checkpoint that often (rl-zoo3's ``--save-freq``;
 it does not change what is trained), and ``--checkpoint-eval EPISODES TAU`` evaluates each
-checkpoint at one fixed curriculum complexity TAU: the frames until a method reaches an SR there.
+checkpoint and final model at one fixed curriculum complexity TAU: the frames until a method
+reaches an SR there.
 Under a curriculum the training SR cannot show that, since each episode's difficulty moves with
 the curriculum (a success gate raises tau whenever the training SR reaches its threshold).
 """
@@ -103,12 +104,16 @@ def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dic
 
 def checkpoint_evaluations(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict,
                            n_envs: int) -> dict[int, NavigationMetrics]:
-    """:func:`cached_evaluation` of every checkpoint of ``run``, by frames: its checkpoint files, and
-    the checkpoints whose evaluations are cached (an archived run keeps those, not the files)."""
+    """:func:`cached_evaluation` of every checkpoint of ``run`` and of its final model, by frames:
+    its checkpoint files, the checkpoints whose evaluations are cached (an archived run keeps
+    those, not the files), and the final model at its frames. The final model stands for a
+    checkpoint saved at its last frame, which had not learned from the last rollout yet."""
     pattern = f"{CHECKPOINT_EVALUATION_PREFIX}*_{evaluation_name(n_episodes, seed, env_kwargs, n_envs)}"
     cached = {int(path.name.split("_", 1)[0][len(CHECKPOINT_EVALUATION_PREFIX):]) for path in run.path.glob(pattern)}
-    return {frames: cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs, checkpoint=frames)
-            for frames in sorted(cached | set(run.checkpoints))}
+    checkpoints = sorted((cached | set(run.checkpoints)) - {run.trained_frames})
+    return {**{frames: cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs, checkpoint=frames)
+               for frames in checkpoints},
+            run.trained_frames: cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs)}
 
 
 def reference_paths(log_root: Path, env_id: str, name: str) -> dict[str, Path]:
@@ -207,8 +212,8 @@ def first_reaching(by_frames: dict[int, NavigationMetrics], threshold: float) ->
 
 def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs.Plan, n_episodes: int, tau: float,
                      success_thresholds: tuple[float, ...]) -> list[str]:
-    """Markdown: the SR of every checkpoint at complexity ``tau``, and the frames until it first
-    reaches each threshold."""
+    """Markdown: the SR of every checkpoint and final model at complexity ``tau``, and the frames
+    until it first reaches each threshold (:func:`checkpoint_evaluations`)."""
     env_kwargs = {**EVALUATION_ENV_KWARGS[env_id], "complexity": tau}
     evaluations = {m: {run.seed: checkpoint_evaluations(run, n_episodes, plan.eval_seed, env_kwargs, plan.eval_envs)
                        for run in group}
@@ -218,7 +223,7 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
          for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()},
         orient="index")
     success = success[sorted(success.columns)].rename(columns=lambda frames: f"{frames:,}")
-    lines = [f"Checkpoints evaluated at tau {tau:g}: {n_episodes} episodes of the fixed task list "
+    lines = [f"Checkpoints and final models evaluated at tau {tau:g}: {n_episodes} episodes of the fixed task list "
              f"(seed {plan.eval_seed}), stochastic policy, {plan.eval_envs} envs per batch; SR by frames trained "
              "(- : no checkpoint there):", "", markdown_table(success), ""]
     for threshold in success_thresholds:
@@ -227,7 +232,7 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
                                      for seed, by_frames in by_seed.items()}
              for m, by_seed in evaluations.items()},
             orient="index")
-        lines += [f"Frames until a checkpoint's SR at tau {tau:g} first reaches {threshold:g} (- : no checkpoint did):",
+        lines += [f"Frames until the SR at tau {tau:g} first reaches {threshold:g} (- : no checkpoint or final model did):",
                   "", markdown_table(reached, digits=0), ""]
     return lines
 
@@ -279,8 +284,8 @@ def main() -> None:
                         help="every run also saves a checkpoint every CHECKPOINT_FRAMES frames (rl-zoo3 --save-freq; "
                              "a finished run without them is reused as it is)")
     parser.add_argument("--checkpoint-eval", nargs=2, type=float, metavar=("EPISODES", "TAU"),
-                        help="evaluate every checkpoint on EPISODES episodes of the fixed task list at curriculum "
-                             "complexity TAU, and tabulate the frames until that SR first reaches each "
+                        help="evaluate every checkpoint and final model on EPISODES episodes of the fixed task list at "
+                             "curriculum complexity TAU, and tabulate the frames until that SR first reaches each "
                              "--success-thresholds")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",

@@ -334,8 +334,9 @@ def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_ru
     report = "\n".join(lines)
     assert "|  | 50 | 100 |\n|---|---|---|\n| Ours seed 1 | " in report and "\n| Ours seed 2 | " in report
     assert "|  | seed 1 | seed 2 |\n|---|---|---|\n| Ours | 50 | 50 |" in report  # SR 0: the first checkpoint
-    cached = sorted(path.name for path in made[0].path.glob("checkpoint*"))
-    assert cached == [f"checkpoint{frames}_evaluation_n3_seed0_complexity=0.5.csv" for frames in (100, 50)]
+    # The checkpoint at the last frame is left for the final model, which has learned from the last rollout too.
+    name = "evaluation_n3_seed0_complexity=0.5.csv"
+    assert sorted(path.name for path in made[0].path.glob(f"*{name}")) == [f"checkpoint50_{name}", name]
 
     archived = [runs.archive_run(run, tmp_path / "archive") for run in made]
     assert all(run.checkpoints == {} for run in archived)  # no checkpoint files, their evaluations only
