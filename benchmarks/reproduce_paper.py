@@ -232,8 +232,8 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
                                      for seed, by_frames in by_seed.items()}
              for m, by_seed in evaluations.items()},
             orient="index")
-        lines += [f"Frames until the SR at tau {tau:g} first reaches {threshold:g} (- : no checkpoint or final model did):",
-                  "", markdown_table(reached, digits=0), ""]
+        lines += [f"Frames until the SR at tau {tau:g} first reaches {threshold:g} "
+                  "(- : no checkpoint or final model did):", "", markdown_table(reached, digits=0), ""]
     return lines
 
 

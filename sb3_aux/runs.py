@@ -217,8 +217,8 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
         destination = folder / f"{run.env_id}_{max(copy.run_id for copy in archived.values()) + 1}"
     # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record, and the
     # checkpoints, whose cached evaluations are kept.
-    shutil.copytree(run.path, destination,
-                    ignore=shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock"), dirs_exist_ok=True)
+    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock")
+    shutil.copytree(run.path, destination, ignore=ignored, dirs_exist_ok=True)
     (destination / MODEL_RECORD).write_text(json.dumps(record, indent=2) + "\n")
     return Run.load(destination)
 
