@@ -160,8 +160,8 @@ class Run:
     @property
     def checkpoints(self) -> dict[int, Path]:
         """The run's checkpoints (:data:`CHECKPOINT_PATTERN`), frames -> model file, by frames. SB3
-        saves one as the frame is collected, before the update on the rollout that frame ends: the
-        checkpoint at ``N`` frames has learned from the rollouts before, even at the last frame."""
+        saves one as its frame is collected, before the update on the rollout that frame ends, so
+        the checkpoint at the run's last frame is not its final model."""
         prefix, suffix = CHECKPOINT_PATTERN.split("*")
         found = {int(path.name[len(prefix):-len(suffix)]): path for path in self.path.glob(CHECKPOINT_PATTERN)}
         return dict(sorted(found.items()))
