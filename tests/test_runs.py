@@ -1,4 +1,5 @@
-"""sb3_aux.runs: the run layout of sb3-aux train, curves from its monitor files, fine-tuning with -i, tables."""
+"""sb3_aux.runs: the run layout of sb3-aux train, curves from its monitor files, fine-tuning with -i, tables, checkpoints
+(with reproduce_paper.py's checkpoint report), archived records."""
 
 from __future__ import annotations
 
