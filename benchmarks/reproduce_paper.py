@@ -19,9 +19,9 @@ committed), from which ``--report-only`` regenerates the same block on any machi
 With ``--checkpoint-frames`` every run also saves a checkpoint that often (rl-zoo3's ``--save-freq``;
 it does not change what is trained), and ``--checkpoint-eval EPISODES TAU`` evaluates each
 checkpoint and final model at one fixed curriculum complexity TAU: the frames until a method
-reaches an SR there.
-Under a curriculum the training SR cannot show that, since each episode's difficulty moves with
-the curriculum (a success gate raises tau whenever the training SR reaches its threshold).
+reaches an SR there. Under a curriculum the training SR cannot show that, since each episode's
+difficulty moves with the curriculum (a success gate raises tau whenever the training SR reaches
+its threshold).
 """
 
 from __future__ import annotations
