@@ -6,11 +6,16 @@ Two random policies are measured: uniform over the 5 actions (episodes end after
 steps, so most steps see a pose for the first time) and a random walk that never terminates
 (episodes run to the time limit and revisit poses, as a learning agent does once it stops
 terminating at random).
+
+House loads are timed on their own, with the memory they leave behind: a house is loaded every
+``episodes_per_house`` episodes (50) in each environment, thousands of times in a long run, so
+any memory a load does not give back adds up over training.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import time
 
@@ -20,6 +25,8 @@ import numpy as np
 import sb3_aux  # noqa: F401  (registers the environment IDs)
 
 from sb3_aux.envs.house_env import HouseNavEnv
+from sb3_aux.envs.house_layout import generate_house
+from sb3_aux.envs.house_scene import HouseScene
 from sb3_aux.envs.lattice import N_HEADINGS, TERMINATE
 
 
@@ -32,6 +39,28 @@ def raw_render_ms(resolution: int, n: int = 200) -> float:
         env.render_camera(float(x), float(y), float(np.pi / 2 * (state % N_HEADINGS)))
     env.close()
     return (time.perf_counter() - start) / n * 1000
+
+
+def resident_mb() -> float:
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def house_loads(resolution: int, n_houses: int = 10, rounds: int = 3) -> tuple[float, float]:
+    """Milliseconds per house load and MB of memory each load keeps, over ``rounds`` passes
+    through ``n_houses`` houses after a first, warming pass."""
+    scene = HouseScene(resolution)
+    layouts = [generate_house(seed) for seed in range(n_houses)]
+    for layout in layouts:
+        scene.show(layout)
+    before, start = resident_mb(), time.perf_counter()
+    for _ in range(rounds):
+        for layout in layouts:
+            scene.show(layout)
+    loads = n_houses * rounds
+    elapsed_ms, kept_mb = (time.perf_counter() - start) / loads * 1000, (resident_mb() - before) / loads
+    scene.close()
+    return elapsed_ms, kept_mb
 
 
 def steps_per_second(resolution: int, steps: int, terminate: bool) -> tuple[float, float]:
@@ -58,6 +87,8 @@ def main() -> None:
     args = parser.parse_args()
     render_ms = raw_render_ms(args.resolution)
     print(f"raw render ({args.resolution}x{args.resolution}, TinyRenderer): {render_ms:.2f} ms/frame = {1000 / render_ms:.0f} frames/s")
+    load_ms, kept_mb = house_loads(args.resolution)
+    print(f"house load: {load_ms:.0f} ms, memory kept per load {kept_mb:.2f} MB")
     for terminate, label in ((True, "uniform random (5 actions)"), (False, "random walk, no terminate")):
         rate, hits = steps_per_second(args.resolution, args.steps, terminate)
         print(f"{label:28s}: {rate:7.0f} steps/s = {rate * render_ms / 1000:.2f}x raw render rate, cache hit rate {hits:.1%}")

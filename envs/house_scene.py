@@ -203,12 +203,13 @@ def house_mesh(layout: HouseLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray,
 
 
 def write_obj(path: str, vertices: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray) -> None:
-    """Wavefront OBJ of a mesh whose vertex k has position, normal and uv k."""
+    """Wavefront OBJ of a mesh whose vertex k has position, normal and uv k. The numbers are
+    written exactly (``%.17g`` round-trips a float64), so the loaded mesh renders as the arrays do."""
     corners = indices.reshape(-1, 3) + 1  # OBJ counts from 1
     with open(path, "w") as obj:
-        np.savetxt(obj, vertices, fmt="v %.4f %.4f %.4f")
-        np.savetxt(obj, uvs, fmt="vt %.5f %.5f")
-        np.savetxt(obj, normals, fmt="vn %.4f %.4f %.4f")
+        np.savetxt(obj, vertices, fmt="v %.17g %.17g %.17g")
+        np.savetxt(obj, uvs, fmt="vt %.17g %.17g")
+        np.savetxt(obj, normals, fmt="vn %.17g %.17g %.17g")
         np.savetxt(obj, np.repeat(corners, 3, axis=1), fmt="f %d/%d/%d %d/%d/%d %d/%d/%d")
 
 
@@ -250,19 +251,18 @@ class HouseScene:
             raise RuntimeError("renderer='egl' could not load PyBullet's EGL plugin (no EGL driver?); use renderer='tiny'.")
         self.renderer_flag = self._p.ER_BULLET_HARDWARE_OPENGL
 
-    def _mesh_shape(self, layout: HouseLayout) -> int:
-        """The house's visual shape. EGL's plugin only draws meshes loaded from files, so for it
-        the mesh goes through a temporary OBJ file; TinyRenderer takes the arrays directly."""
-        vertices, normals, uvs, indices = house_mesh(layout)
-        if self.renderer == "tiny":
-            return self.client.createVisualShape(
-                self._p.GEOM_MESH, vertices=vertices.tolist(), indices=indices.tolist(), uvs=uvs.tolist(),
-                normals=normals.tolist(),
-            )
+    def _house_body(self, layout: HouseLayout) -> int:
+        """The house's static body, its mesh loaded from a temporary OBJ file. EGL's plugin only
+        draws meshes loaded from files. PyBullet never frees a mesh given as arrays, not on
+        ``resetSimulation`` nor on disconnect (about 3 MB per house), while one loaded from a
+        file with file caching off is freed by the next reset. Without the cache the renderers
+        read the file when the body is made, so it must outlive ``createMultiBody``."""
         with tempfile.TemporaryDirectory() as folder:
             path = os.path.join(folder, f"house_{layout.seed}.obj")
-            write_obj(path, vertices, normals, uvs, indices)
-            return self.client.createVisualShape(self._p.GEOM_MESH, fileName=path)
+            write_obj(path, *house_mesh(layout))
+            return self.client.createMultiBody(
+                baseVisualShapeIndex=self.client.createVisualShape(self._p.GEOM_MESH, fileName=path)
+            )
 
     def show(self, layout: HouseLayout) -> None:
         """Replace the scene by ``layout``'s house."""
@@ -270,8 +270,10 @@ class HouseScene:
         # A reset frees the previous house's meshes; it also drops textures, so reload the atlas.
         with _quiet_stdout():  # the reset prints PyBullet's banner again
             client.resetSimulation()
+        # The file cache would keep every house's mesh for the client's lifetime; see _house_body.
+        client.setPhysicsEngineParameter(enableFileCaching=0)
         texture = client.loadTexture(self._atlas_path)
-        body = client.createMultiBody(baseVisualShapeIndex=self._mesh_shape(layout))
+        body = self._house_body(layout)
         client.changeVisualShape(body, -1, textureUniqueId=texture, rgbaColor=[1, 1, 1, 1])
         for item in layout.items:
             if item.mesh is not None:

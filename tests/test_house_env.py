@@ -1,6 +1,8 @@
 """VisNav-House-v0: the generator, the lattice, rewards, observations and checkers."""
 
+import dataclasses
 import hashlib
+import os
 import subprocess
 import sys
 import warnings
@@ -14,6 +16,7 @@ import sb3_aux  # noqa: F401  (registers the environment IDs)
 from sb3_aux.cli import main as cli_main
 from sb3_aux.envs.house_env import HouseNavEnv
 from sb3_aux.envs.house_layout import generate_house
+from sb3_aux.envs.house_scene import HouseScene, house_mesh
 from sb3_aux.envs.lattice import BACKWARD, FORWARD, HEADING_STEPS, TERMINATE, TURN_LEFT, TURN_RIGHT, largest_component
 
 FINGERPRINT = """
@@ -272,3 +275,51 @@ def test_egl_renderer_shows_the_same_house():
     finally:
         tiny.close()
         egl.close()
+
+
+def _resident_mb() -> float:
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="reads resident memory from /proc")
+def test_loading_houses_does_not_leak_memory():
+    scene = HouseScene(84)
+    layouts = [generate_house(seed) for seed in range(6)]
+    try:
+        for layout in layouts:  # the first loads grow PyBullet's own pools
+            scene.show(layout)
+        before = _resident_mb()
+        for _ in range(5):
+            for layout in layouts:
+                scene.show(layout)
+        # A house mesh given to PyBullet as arrays is never freed: about 3 MB per load, 90 MB here.
+        assert _resident_mb() - before < 30
+    finally:
+        scene.close()
+
+
+def test_the_house_mesh_file_renders_as_its_arrays():
+    """The house mesh goes through an OBJ file (see the leak test above); it must render exactly
+    as the same mesh given to PyBullet as arrays, so runs made before keep their images."""
+    layout = generate_house(11)
+    bare = dataclasses.replace(layout, items=[item for item in layout.items if item.mesh is None])  # no furniture files
+    from_file, from_arrays = HouseScene(84), HouseScene(84)
+    try:
+        from_file.show(bare)
+        client = from_arrays.client
+        vertices, normals, uvs, indices = house_mesh(bare)
+        shape = client.createVisualShape(
+            client.GEOM_MESH, vertices=vertices.tolist(), indices=indices.tolist(), uvs=uvs.tolist(), normals=normals.tolist()
+        )
+        body = client.createMultiBody(baseVisualShapeIndex=shape)
+        client.changeVisualShape(body, -1, textureUniqueId=client.loadTexture(from_arrays._atlas_path), rgbaColor=[1, 1, 1, 1])
+        from_arrays.layout = bare
+        for x, y, yaw in ((1.5, 1.5, 0.0), (2.0, 3.0, 1.6), (3.2, 2.1, 3.9)):
+            (rgb_file, depth_file), (rgb_arrays, depth_arrays) = from_file.render(x, y, yaw), from_arrays.render(x, y, yaw)
+            assert rgb_file.std() > 0
+            np.testing.assert_array_equal(rgb_file, rgb_arrays)
+            np.testing.assert_array_equal(depth_file, depth_arrays)
+    finally:
+        from_file.close()
+        from_arrays.close()
