@@ -1,4 +1,5 @@
-"""VisNav-House-v0: the generator, the lattice, rewards, observations and checkers."""
+"""VisNav-House-v0: the generator, the lattice, rewards, observations, checkers, and the scene's
+rendering and memory across house loads."""
 
 import dataclasses
 import hashlib
