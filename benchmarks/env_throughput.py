@@ -46,19 +46,17 @@ def resident_mb() -> float:
         return int(statm.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def house_loads(resolution: int, n_houses: int = 10, rounds: int = 3) -> tuple[float, float]:
-    """Milliseconds per house load and MB of memory each load keeps, over ``rounds`` passes
-    through ``n_houses`` houses after a first, warming pass."""
+def house_loads(resolution: int, n_houses: int = 30, n_warm: int = 5) -> tuple[float, float]:
+    """Milliseconds per house load and MB of memory each load keeps, over ``n_houses`` distinct
+    houses (as training draws them, so a per-house cache would show) after ``n_warm`` others."""
     scene = HouseScene(resolution)
-    layouts = [generate_house(seed) for seed in range(n_houses)]
-    for layout in layouts:
+    layouts = [generate_house(seed) for seed in range(n_warm + n_houses)]
+    for layout in layouts[:n_warm]:
         scene.show(layout)
     before, start = resident_mb(), time.perf_counter()
-    for _ in range(rounds):
-        for layout in layouts:
-            scene.show(layout)
-    loads = n_houses * rounds
-    elapsed_ms, kept_mb = (time.perf_counter() - start) / loads * 1000, (resident_mb() - before) / loads
+    for layout in layouts[n_warm:]:
+        scene.show(layout)
+    elapsed_ms, kept_mb = (time.perf_counter() - start) / n_houses * 1000, (resident_mb() - before) / n_houses
     scene.close()
     return elapsed_ms, kept_mb
 

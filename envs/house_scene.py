@@ -237,6 +237,9 @@ class HouseScene:
         if renderer == "egl":
             self._load_egl()
         self.client.setAdditionalSearchPath(pybullet_data.getDataPath())
+        # The file cache would keep every house's mesh for the client's lifetime (see _house_body);
+        # resetSimulation leaves this setting as it is.
+        self.client.setPhysicsEngineParameter(enableFileCaching=0)
         self._atlas_path = textures.atlas_path()
         self.projection = self.client.computeProjectionMatrixFOV(FIELD_OF_VIEW, 1.0, NEAR, FAR)
         self.layout: HouseLayout | None = None
@@ -270,8 +273,6 @@ class HouseScene:
         # A reset frees the previous house's meshes; it also drops textures, so reload the atlas.
         with _quiet_stdout():  # the reset prints PyBullet's banner again
             client.resetSimulation()
-        # The file cache would keep every house's mesh for the client's lifetime; see _house_body.
-        client.setPhysicsEngineParameter(enableFileCaching=0)
         texture = client.loadTexture(self._atlas_path)
         body = self._house_body(layout)
         client.changeVisualShape(body, -1, textureUniqueId=texture, rgbaColor=[1, 1, 1, 1])

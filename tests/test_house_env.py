@@ -286,16 +286,15 @@ def _resident_mb() -> float:
 @pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="reads resident memory from /proc")
 def test_loading_houses_does_not_leak_memory():
     scene = HouseScene(84)
-    layouts = [generate_house(seed) for seed in range(6)]
     try:
-        for layout in layouts:  # the first loads grow PyBullet's own pools
-            scene.show(layout)
+        for seed in range(5):  # the first loads grow PyBullet's own pools
+            scene.show(generate_house(seed))
         before = _resident_mb()
-        for _ in range(5):
-            for layout in layouts:
-                scene.show(layout)
-        # A house mesh given to PyBullet as arrays is never freed: about 3 MB per load, 90 MB here.
-        assert _resident_mb() - before < 30
+        for seed in range(5, 45):  # distinct houses, as training draws them: a cache of them would grow too
+            scene.show(generate_house(seed))
+        # A house mesh given to PyBullet as arrays is never freed (about 3 MB per load, 120 MB here),
+        # and PyBullet's file cache keeps one per house loaded from a file (about 1 MB each).
+        assert _resident_mb() - before < 20
     finally:
         scene.close()
 
