@@ -457,6 +457,50 @@ def frame_window(episodes: pd.DataFrame, end: int, frames: int) -> pd.Series:
     return pd.Series({"success": ended["success"].mean(), "length": ended["length"].mean(), "episodes": len(ended)})
 
 
+@dataclasses.dataclass(frozen=True)
+class Retrace:
+    """How far two runs' training episodes agree (:func:`first_difference`).
+
+    :param identical_episodes: episodes, over all envs, that both runs played alike before
+        ``first_difference`` (all that both finished, where they never differ)
+    :param first_difference: run frames at the start of the earliest episode, in any env, whose
+        length or reward differs; None where none does
+    :param compared_frames: frames up to which both runs have finished episodes in every env
+    """
+
+    identical_episodes: int
+    first_difference: int | None
+    compared_frames: int
+
+
+def first_difference(a: Run | str | Path, b: Run | str | Path) -> Retrace:
+    """Compare two runs episode for episode, env by env, from their monitor files: whether one
+    retraces the other (the same seed and settings must give the same episodes on CPU), and
+    where they part. Runs of different budgets compare up to the shorter one.
+
+    :raises ValueError: when the runs have different numbers of environments
+    """
+    first, second = load_episodes(a), load_episodes(b)
+    envs = sorted(first["env"].unique())
+    if envs != sorted(second["env"].unique()):
+        raise ValueError(f"{a} and {b} have different environments ({len(envs)} and {second['env'].nunique()} "
+                         "monitor files): only runs with the same n_envs can retrace each other.")
+    starts, compared, common_episodes = [], [], 0
+    for env in envs:
+        mine, theirs = (episodes[episodes["env"] == env] for episodes in (first, second))
+        common = min(len(mine), len(theirs))
+        common_episodes += common
+        compared.append(min(mine["frames"].max(), theirs["frames"].max()))
+        played = mine[["length", "reward"]].to_numpy()[:common] != theirs[["length", "reward"]].to_numpy()[:common]
+        differing = np.flatnonzero(played.any(axis=1))
+        if len(differing):
+            episode = mine.iloc[differing[0]]
+            starts.append(int(episode["frames"] - episode["length"] * len(envs)))
+    start = min(starts, default=None)
+    identical = common_episodes if start is None else int((first["frames"] <= start).sum())
+    return Retrace(identical, start, int(min(compared)))
+
+
 def late_training_table(runs_by_name: Mapping[str, Sequence[Run]], last_frames: int) -> pd.DataFrame:
     """:func:`late_training` of every run: one row per name, its training SR per seed
     (``SR seed S``, NaN for a seed it lacks), then the means over its seeds of the SR (``SR``),

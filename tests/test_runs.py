@@ -53,6 +53,23 @@ def test_episodes_count_frames_over_every_env_and_succeed_on_positive_reward(tmp
     assert sampled["success"].tolist()[1:] == [1.0, 0.5, 0.5]
 
 
+def test_first_difference_finds_where_two_runs_part(tmp_path):
+    same, other, wide = tmp_path / "same", tmp_path / "other", tmp_path / "wide"
+    for folder in (same, other, wide):
+        folder.mkdir()
+    for folder in (same, other):
+        write_monitor(folder, 0, [(1.0, 3), (0.0, 5), (1.0, 2)])
+    write_monitor(same, 1, [(0.0, 4), (1.0, 2), (0.0, 6)])
+    write_monitor(other, 1, [(0.0, 4), (0.0, 2), (0.0, 6)])  # its second episode, from frame 8, differs
+    assert runs.first_difference(same, same) == runs.Retrace(identical_episodes=6, first_difference=None, compared_frames=20)
+    # Episodes that ended by frame 8: env 0's first (6) and env 1's first (8).
+    assert runs.first_difference(same, other) == runs.Retrace(identical_episodes=2, first_difference=8, compared_frames=20)
+    for env in range(3):
+        write_monitor(wide, env, [(1.0, 3)])
+    with pytest.raises(ValueError, match="different environments"):
+        runs.first_difference(same, wide)
+
+
 def test_aggregate_curves_on_a_common_grid():
     a = pd.DataFrame({"success": [0.0, 1.0]}, index=pd.Index([10, 20], name="frames"))
     b = pd.DataFrame({"success": [0.5, 0.5]}, index=pd.Index([5, 30], name="frames"))
