@@ -301,9 +301,9 @@ def test_loading_houses_does_not_leak_memory():
 
 def test_the_house_mesh_file_renders_as_its_arrays():
     """The house mesh goes through an OBJ file (see the leak test above); it must render exactly
-    as the same mesh given to PyBullet as arrays. That holds for these views; over whole training
-    runs a few views (5 of 2,240 in one house) differ by a colour level in a pixel or two, so a
-    run made before the change is not retraced exactly after it (RESULTS section 19)."""
+    as the same mesh given to PyBullet as arrays. That holds for these views, but not for every
+    view: a sweep of one house's 2,240 views found 5 a colour level apart in a pixel or two, so a
+    run made before the change is not always retraced after it (RESULTS section 19)."""
     layout = generate_house(11)
     bare = dataclasses.replace(layout, items=[item for item in layout.items if item.mesh is None])  # no furniture files
     from_file, from_arrays = HouseScene(84), HouseScene(84)
