@@ -204,7 +204,8 @@ def house_mesh(layout: HouseLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray,
 
 def write_obj(path: str, vertices: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray) -> None:
     """Wavefront OBJ of a mesh whose vertex k has position, normal and uv k. The numbers are
-    written exactly (``%.17g`` round-trips a float64), so the loaded mesh renders as the arrays do."""
+    written exactly (``%.17g`` round-trips a float64), so the loaded mesh renders as the arrays
+    do, but for rare views a colour level apart in a pixel or two (docs/RESULTS.md section 19)."""
     corners = indices.reshape(-1, 3) + 1  # OBJ counts from 1
     with open(path, "w") as obj:
         np.savetxt(obj, vertices, fmt="v %.17g %.17g %.17g")
