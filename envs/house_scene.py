@@ -107,7 +107,9 @@ class MeshBuilder:
                 normal = corners.mean(axis=0) - centre
                 if not sphere:
                     normal[2] = 0.0
-                self.quad(corners, normal, uv)
+                # Unit length: TinyRenderer appears to renormalise a file mesh's normals in place at
+                # every render, and a non-unit one flipped a pixel between renders (RESULTS section 19).
+                self.quad(corners, normal / np.linalg.norm(normal), uv)
         if not sphere:
             top = centre[2] + half_height
             for a, b in zip(angles[:-1], angles[1:]):
@@ -205,7 +207,7 @@ def house_mesh(layout: HouseLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray,
 def write_obj(path: str, vertices: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray) -> None:
     """Wavefront OBJ of a mesh whose vertex k has position, normal and uv k. The numbers are
     written exactly (``%.17g`` round-trips a float64), so the loaded mesh renders as the arrays
-    do, but for rare views a colour level apart in a pixel or two (docs/RESULTS.md section 19)."""
+    do, given unit normals (docs/RESULTS.md section 19)."""
     corners = indices.reshape(-1, 3) + 1  # OBJ counts from 1
     with open(path, "w") as obj:
         np.savetxt(obj, vertices, fmt="v %.17g %.17g %.17g")

@@ -15,7 +15,7 @@ import pytest
 
 import sb3_aux  # noqa: F401  (registers the environment IDs)
 from sb3_aux.cli import main as cli_main
-from sb3_aux.envs.house_env import HouseNavEnv
+from sb3_aux.envs.house_env import HEADING_YAWS, N_HEADINGS, HouseNavEnv
 from sb3_aux.envs.house_layout import generate_house
 from sb3_aux.envs.house_scene import HouseScene, house_mesh
 from sb3_aux.envs.lattice import BACKWARD, FORWARD, HEADING_STEPS, TERMINATE, TURN_LEFT, TURN_RIGHT, largest_component
@@ -299,11 +299,54 @@ def test_loading_houses_does_not_leak_memory():
         scene.close()
 
 
+def assert_same_views(views, others):
+    """Each (rgb, depth) of ``views`` shows something and equals its counterpart in ``others``."""
+    for (rgb, depth), (other_rgb, other_depth) in zip(views, others, strict=True):
+        assert rgb.std() > 0
+        np.testing.assert_array_equal(rgb, other_rgb)
+        np.testing.assert_array_equal(depth, other_depth)
+
+
+@pytest.mark.parametrize("seed", [5, 874411])
+def test_house_mesh_normals_are_unit_vectors(seed):
+    _, normals, _, _ = house_mesh(generate_house(seed))
+    np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0, rtol=1e-12)
+
+
+def test_a_view_renders_the_same_every_time():
+    """TinyRenderer appears to renormalise a file mesh's normals in place at every render: while
+    the decorations' normals were not unit vectors, this view of house 874411 alternated by one
+    colour level between renders (RESULTS section 19)."""
+    env = HouseNavEnv(house_seed=874411)
+    try:
+        x, y = env.graph.positions(2143)
+        pose = (float(x), float(y), float(HEADING_YAWS[2143 % N_HEADINGS]))
+        first, *again = [env.render_camera(*pose) for _ in range(3)]
+        assert_same_views([first, first], again)
+    finally:
+        env.close()
+
+
+def test_a_view_does_not_depend_on_other_scenes_in_the_process():
+    """A training process holds one scene, one PyBullet client, per environment: what the others
+    show and render must not change a view (RESULTS section 19)."""
+    watched, other = HouseScene(84), HouseScene(84)
+    poses = ((1.5, 1.5, 0.0), (2.0, 3.0, 1.6), (3.2, 2.1, 3.9), (2.5, 2.5, 4.7))
+    try:
+        watched.show(generate_house(21))
+        alone = [watched.render(*pose) for pose in poses]
+        for seed in (22, 23):
+            other.show(generate_house(seed))
+            other.render(2.0, 2.0, 0.8)
+        assert_same_views(alone, [watched.render(*pose) for pose in poses])
+    finally:
+        watched.close()
+        other.close()
+
+
 def test_the_house_mesh_file_renders_as_its_arrays():
     """The house mesh goes through an OBJ file (see the leak test above); it must render exactly
-    as the same mesh given to PyBullet as arrays. That holds for these views, but not for every
-    view: a sweep of one house's 2,240 views found 5 a colour level apart in a pixel or two, so a
-    run made before the change is not always retraced after it (RESULTS section 19)."""
+    as the same mesh given to PyBullet as arrays."""
     layout = generate_house(11)
     bare = dataclasses.replace(layout, items=[item for item in layout.items if item.mesh is None])  # no furniture files
     from_file, from_arrays = HouseScene(84), HouseScene(84)
@@ -317,11 +360,8 @@ def test_the_house_mesh_file_renders_as_its_arrays():
         body = client.createMultiBody(baseVisualShapeIndex=shape)
         client.changeVisualShape(body, -1, textureUniqueId=client.loadTexture(from_arrays._atlas_path), rgbaColor=[1, 1, 1, 1])
         from_arrays.layout = bare
-        for x, y, yaw in ((1.5, 1.5, 0.0), (2.0, 3.0, 1.6), (3.2, 2.1, 3.9)):
-            (rgb_file, depth_file), (rgb_arrays, depth_arrays) = from_file.render(x, y, yaw), from_arrays.render(x, y, yaw)
-            assert rgb_file.std() > 0
-            np.testing.assert_array_equal(rgb_file, rgb_arrays)
-            np.testing.assert_array_equal(depth_file, depth_arrays)
+        poses = ((1.5, 1.5, 0.0), (2.0, 3.0, 1.6), (3.2, 2.1, 3.9))
+        assert_same_views([from_file.render(*pose) for pose in poses], [from_arrays.render(*pose) for pose in poses])
     finally:
         from_file.close()
         from_arrays.close()
