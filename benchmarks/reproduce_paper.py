@@ -21,14 +21,19 @@ it does not change what is trained), and ``--checkpoint-eval EPISODES TAU`` eval
 checkpoint and final model at one fixed curriculum complexity TAU: the frames until a method
 reaches an SR there. Under a curriculum the training SR cannot show that, since each episode's
 difficulty moves with the curriculum (a success gate raises tau whenever the training SR reaches
-its threshold).
+its threshold). ``--read-checkpoints-alongside`` reads the checkpoints in a second process while
+the runs train, on a core of their own, so that the report does not wait for them afterwards.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import multiprocessing
 import shutil
+import time
+import zipfile
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -93,13 +98,21 @@ def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dic
     """:func:`sb3_aux.runs.evaluate_run` (of the final model, or of the ``checkpoint`` saved at
     these frames), its episodes kept in the run directory: a report re-run (or a notebook)
     reuses them instead of replaying 1000 episodes."""
-    name = evaluation_name(n_episodes, seed, env_kwargs, n_envs)
-    path = run.path / (name if checkpoint is None else f"{CHECKPOINT_EVALUATION_PREFIX}{checkpoint}_{name}")
-    if path.is_file():
-        return read_episodes(path)
-    metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs, n_envs=n_envs, checkpoint=checkpoint)
-    write_episodes(path, metrics)
+    path = evaluation_path(run, n_episodes, seed, env_kwargs, n_envs, checkpoint)
+    # A checkpoint reader (--read-checkpoints-alongside) may be evaluating the same one: wait for its file.
+    with FileLock(path.with_name(path.name + ".lock")):
+        if path.is_file():
+            return read_episodes(path)
+        metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs, n_envs=n_envs, checkpoint=checkpoint)
+        write_episodes(path, metrics)
     return metrics
+
+
+def evaluation_path(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict, n_envs: int,
+                    checkpoint: int | None = None) -> Path:
+    """Where :func:`cached_evaluation` keeps the episodes of the final model or of ``checkpoint``."""
+    name = evaluation_name(n_episodes, seed, env_kwargs, n_envs)
+    return run.path / (name if checkpoint is None else f"{CHECKPOINT_EVALUATION_PREFIX}{checkpoint}_{name}")
 
 
 def checkpoint_evaluations(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dict,
@@ -114,6 +127,58 @@ def checkpoint_evaluations(run: runs.Run, n_episodes: int, seed: int, env_kwargs
     return {**{frames: cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs, checkpoint=frames)
                for frames in checkpoints},
             run.trained_frames: cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs)}
+
+
+def checkpoint_env_kwargs(env_id: str, tau: float) -> dict:
+    """The environment of ``--checkpoint-eval``'s readings: the evaluation's, at complexity ``tau``."""
+    return {**EVALUATION_ENV_KWARGS[env_id], "complexity": tau}
+
+
+def saved_checkpoints(run: runs.Run) -> list[int]:
+    """The frames of the checkpoints of ``run`` that :func:`checkpoint_evaluations` reads (all
+    but the one at the budget) and that are saved whole: a zip's directory is written last, so
+    a file still being written is not a zip yet."""
+    return [frames for frames, path in run.checkpoints.items() if frames < run.frames and zipfile.is_zipfile(path)]
+
+
+def read_checkpoints(log_root: Path, jobs: Sequence[tuple[runs.RunSpec, dict]], n_episodes: int, seed: int,
+                     n_envs: int, poll_seconds: float = 30.0) -> list[tuple[Path, int]]:
+    """Evaluate (:func:`cached_evaluation`) the checkpoints of runs being trained as each is saved,
+    the most trained first, until every job's run is finished and all its checkpoints are read.
+    A job is a run's spec (its newest run under ``log_root`` that :meth:`~sb3_aux.runs.RunSpec.matches`
+    it) and the environment kwargs of its readings. With this in a second process, the report
+    finds the readings made when training ends (each process waits for the other's file).
+
+    :return: (run directory, frames) of each checkpoint this call read
+    """
+    read = []
+    while True:
+        try:
+            made = [next((run for run in reversed(runs.find_runs(log_root, spec.label, spec.env_id)) if spec.matches(run)),
+                         None) for spec, _ in jobs]
+            finished = all(run is not None and run.finished for run in made)
+        # A file being written: a new run's args.yml is empty (no "env") until rl-zoo3 closes it, and a model
+        # is not a zip until SB3 writes the zip's directory, last.
+        except (KeyError, zipfile.BadZipFile):
+            time.sleep(poll_seconds)
+            continue
+        unread = [(frames, run, env_kwargs) for run, (_, env_kwargs) in zip(made, jobs) if run is not None
+                  for frames in saved_checkpoints(run)
+                  if not evaluation_path(run, n_episodes, seed, env_kwargs, n_envs, frames).is_file()]
+        if unread:
+            frames, run, env_kwargs = max(unread, key=lambda job: job[0])
+            cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs, checkpoint=frames)
+            read.append((run.path, frames))
+        elif finished:
+            return read
+        else:
+            time.sleep(poll_seconds)
+
+
+def checkpoint_reader(threads: int, *args) -> None:
+    """:func:`read_checkpoints` as a process of its own (``--read-checkpoints-alongside``)."""
+    th.set_num_threads(threads)
+    read_checkpoints(*args)
 
 
 def reference_paths(log_root: Path, env_id: str, name: str) -> dict[str, Path]:
@@ -214,7 +279,7 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
                      success_thresholds: tuple[float, ...]) -> list[str]:
     """Markdown: the SR of every checkpoint and final model at complexity ``tau``, and the frames
     until it first reaches each threshold (:func:`checkpoint_evaluations`)."""
-    env_kwargs = {**EVALUATION_ENV_KWARGS[env_id], "complexity": tau}
+    env_kwargs = checkpoint_env_kwargs(env_id, tau)
     evaluations = {m: {run.seed: checkpoint_evaluations(run, n_episodes, plan.eval_seed, env_kwargs, plan.eval_envs)
                        for run in group}
                    for m, group in trained.items()}
@@ -287,6 +352,10 @@ def main() -> None:
                         help="evaluate every checkpoint and final model on EPISODES episodes of the fixed task list at "
                              "curriculum complexity TAU, and tabulate the frames until that SR first reaches each "
                              "--success-thresholds")
+    parser.add_argument("--read-checkpoints-alongside", action="store_true",
+                        help="with --checkpoint-frames and --checkpoint-eval, a second process reads each checkpoint "
+                             "as training saves it (it takes a core), so the report need not read them all after "
+                             "training")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
@@ -309,6 +378,9 @@ def main() -> None:
                                      and 0 <= args.checkpoint_eval[1] <= 1):
         parser.error(f"--checkpoint-eval is EPISODES (a whole number, at least 1) and TAU (in [0, 1]); "
                      f"got {args.checkpoint_eval}")
+    if args.read_checkpoints_alongside and not (args.checkpoint_frames and args.checkpoint_eval and not args.report_only):
+        parser.error("--read-checkpoints-alongside reads the checkpoints of runs being trained: give it with "
+                     "--checkpoint-frames and --checkpoint-eval, without --report-only")
     if args.archive and args.include_stopped:
         parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
                      "drop --include-stopped")
@@ -337,18 +409,29 @@ def main() -> None:
         env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}
         label_suffix += f"-wrong{args.wrong_terminate_reward:g}"
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
+    plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),
+                               hyperparams=hyperparams, env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
+                               eval_envs=args.eval_envs, train_args=("--num-threads", str(args.threads), *checkpoint_args))
+             for env_id in args.envs}
+    reader = None
+    if args.read_checkpoints_alongside:
+        episodes, tau = int(args.checkpoint_eval[0]), args.checkpoint_eval[1]
+        jobs = [(spec, checkpoint_env_kwargs(env_id, tau)) for env_id, plan in plans.items() for method in args.methods
+                for spec in plan.specs(method + label_suffix, env_id, method)]
+        eval_seed = plans[args.envs[0]].eval_seed  # every plan's
+        # spawn: a fork of a process that has started torch's threads can hang
+        reader = multiprocessing.get_context("spawn").Process(
+            target=checkpoint_reader, args=(args.threads, args.log_root, jobs, episodes, eval_seed, args.eval_envs),
+            daemon=True)  # ends with this process if training fails
+        reader.start()
     generated = []
-    for env_id in args.envs:
-        frames = int(args.frames or FRAMES[env_id])
-        plan = runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=frames, hyperparams=hyperparams,
-                         env_kwargs=env_kwargs, eval_episodes=args.eval_episodes, eval_envs=args.eval_envs,
-                         train_args=("--num-threads", str(args.threads), *checkpoint_args))
+    for env_id, plan in plans.items():
         by_method = {}
         for method in args.methods:
             label = method + label_suffix
             if args.report_only:
                 found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id)
-                         if r.frames == frames and (r.finished or (args.include_stopped and r.trained_frames))}
+                         if r.frames == plan.frames and (r.finished or (args.include_stopped and r.trained_frames))}
                 by_method[method] = [found[seed] for seed in args.seeds if seed in found]
             else:
                 by_method[method] = plan.train_or_load(label, env_id, method=method)
@@ -361,6 +444,10 @@ def main() -> None:
         if args.archive:
             archive(by_method, plan, env_id, args.archive)
     replace_generated(args.results, args.section, "\n".join(generated))
+    if reader is not None:
+        reader.join()
+        if reader.exitcode != 0:
+            raise RuntimeError(f"the checkpoint reader failed (exit code {reader.exitcode}; its error is printed above)")
     print(f"wrote {args.results} and {figures}/")
 
 

@@ -50,13 +50,15 @@ class ShortestPathAgent:
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
     ) -> tuple[np.ndarray, Any]:
+        batch = _batch_size(observation)
         if hasattr(self.env, "env_method"):  # a VecEnv
             actions = np.asarray(self.env.env_method("shortest_path_action"), dtype=np.int64)
-        elif isinstance(self.env, (list, tuple)):  # the envs of a batched evaluation, in batch order
-            actions = np.asarray([env.unwrapped.shortest_path_action() for env in self.env], dtype=np.int64)
+        elif isinstance(self.env, (list, tuple)):
+            # The envs of a batched evaluation, in batch order; with fewer episodes than envs, the first ones.
+            actions = np.asarray([env.unwrapped.shortest_path_action() for env in self.env[:batch]], dtype=np.int64)
         else:
             actions = np.asarray(self.env.unwrapped.shortest_path_action(), dtype=np.int64)
-        return _shaped(actions, _batch_size(observation)), state
+        return _shaped(actions, batch), state
 
 
 class RandomAgent:

@@ -159,9 +159,10 @@ def _play(
     as sb3-contrib's evaluation does: ``state`` starts as None, ``episode_start`` is True at the
     first step of each env's episode (the policy resets that env's LSTM state), and the state
     ``predict`` returns goes into the next call. Envs whose task list is used up keep feeding
-    their last observation, and their actions are dropped.
+    their last observation, and their actions are dropped; envs beyond ``n_episodes`` are not
+    played at all.
     """
-    slots = [_Slot(env) for env in envs]
+    slots = [_Slot(env) for env in envs[:n_episodes]]
     next_episode = 0
     results: list[EpisodeResult] = []
 

@@ -661,14 +661,15 @@ class Plan:
     def train_or_load(self, label: str, env_id: str, method: str | None = None, pretrained: Sequence[Run] = ()) -> list[Run]:
         """One :func:`train_or_load` run per seed; with ``pretrained`` (one run per seed, same
         order), each fine-tunes that run's model (``-i``)."""
+        return [train_or_load(self.log_root, spec) for spec in self.specs(label, env_id, method, pretrained)]
+
+    def specs(self, label: str, env_id: str, method: str | None = None, pretrained: Sequence[Run] = ()) -> list[RunSpec]:
+        """The runs :meth:`train_or_load` makes, one per seed."""
         if pretrained and len(pretrained) != len(self.seeds):
             raise ValueError(f"pretrained has {len(pretrained)} runs for {len(self.seeds)} seeds")
         sources = [run.model_path for run in pretrained] if pretrained else [None] * len(self.seeds)
-        return [
-            train_or_load(self.log_root, RunSpec(label, env_id, seed, self.frames, method, self.hyperparams, self.env_kwargs,
-                                                 source, self.train_args))
-            for seed, source in zip(self.seeds, sources)
-        ]
+        return [RunSpec(label, env_id, seed, self.frames, method, self.hyperparams, self.env_kwargs, source, self.train_args)
+                for seed, source in zip(self.seeds, sources)]
 
     def evaluate(self, runs: Sequence[Run]) -> list[NavigationMetrics]:
         """:func:`evaluate_run` of each run on the plan's task list."""

@@ -131,6 +131,9 @@ def test_batched_evaluation_plays_the_same_task_list(big_room):
     assert [e.episode for e in metrics.episodes] == list(range(N_EPISODES))
     assert [e.shortest_path_length for e in metrics.episodes] == [i["shortest_path_length"] for i in infos]
     assert metrics.SR == 1.0 and metrics.SPL == 1.0
+    # More envs than episodes: the spare ones are never reset, and the agent leaves them alone.
+    fresh = [make_env(big_room) for _ in range(3)]
+    assert evaluate_navigation(ShortestPathAgent(fresh), fresh, n_episodes=2, seed=3).episodes == metrics.episodes[:2]
 
 
 def test_batched_greedy_model_matches_one_env_at_a_time(big_room):
@@ -141,6 +144,8 @@ def test_batched_greedy_model_matches_one_env_at_a_time(big_room):
     envs = [make_env(big_room, max_episode_steps=30) for _ in range(3)]
     batched = evaluate_navigation(model, envs, n_episodes=8, seed=0, deterministic=True)
     assert batched.episodes == one.episodes
+    # More envs than episodes: the spare one plays nothing.
+    assert evaluate_navigation(model, envs, n_episodes=2, seed=0, deterministic=True).episodes == one.episodes[:2]
 
 
 def test_recurrent_auxa2c_model_is_reproducible(big_room):

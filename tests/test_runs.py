@@ -7,7 +7,9 @@ import hashlib
 import importlib.util
 import json
 import math
+import multiprocessing
 import shutil
+import time
 import zipfile
 from pathlib import Path
 
@@ -359,3 +361,63 @@ def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_ru
     archived = [runs.archive_run(run, tmp_path / "archive") for run in made]
     assert all(run.checkpoints == {} for run in archived)  # no checkpoint files, their evaluations only
     assert reproduce_paper.checkpoint_lines(REAL, {"ours": archived}, plan, 3, 0.5, (0.0,)) == lines
+
+
+def reading_jobs(root: Path, hyperparams: dict, room_dataset: Path, tau: float) -> list[tuple[runs.RunSpec, dict]]:  # noqa: F811
+    """read_checkpoints' jobs for the room_runs under ``root``: both seeds, read at ``tau``."""
+    plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams=hyperparams,
+                     env_kwargs=room_env_kwargs(room_dataset), eval_episodes=2)
+    return [(spec, {"complexity": tau}) for spec in plan.specs("ours", REAL)]
+
+
+def test_the_checkpoint_reader_reads_each_saved_checkpoint_below_the_budget_once(room_runs, room_dataset):  # noqa: F811
+    root, hyperparams, made = room_runs
+    reproduce_paper = reproduce_paper_script()
+    jobs = reading_jobs(root, hyperparams, room_dataset, 0.25)
+    assert reproduce_paper.read_checkpoints(root, jobs, 2, 0, 1, poll_seconds=0.01) == [(made[0].path, 50), (made[1].path, 50)]
+    name = "checkpoint50_evaluation_n2_seed0_complexity=0.25.csv"
+    assert all((run.path / name).is_file() and not list(run.path.glob("checkpoint100_*.csv")) for run in made)
+    assert reproduce_paper.read_checkpoints(root, jobs, 2, 0, 1, poll_seconds=0.01) == []  # cached
+
+
+def test_a_checkpoint_reader_process_follows_a_run_until_it_is_finished(room_runs, room_dataset, tmp_path,  # noqa: F811
+                                                                      monkeypatch):
+    """A run being trained: a checkpoint half written, then whole, then the final model saved."""
+    source_root, hyperparams, made = room_runs
+    root = tmp_path / "logs"
+    training = root / made[0].path.relative_to(source_root)
+    shutil.copytree(made[0].path, training, ignore=shutil.ignore_patterns("*evaluation_*", f"{REAL}.zip"))
+    checkpoint = training / "rl_model_50_steps.zip"
+    whole = checkpoint.read_bytes()
+    checkpoint.write_bytes(whole[: len(whole) // 2])
+    # Imported by name, as the script's own process is, so that a spawned process finds its function.
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    reproduce_paper = importlib.import_module("reproduce_paper")
+    assert reproduce_paper.saved_checkpoints(runs.Run.load(training)) == []
+    checkpoint.write_bytes(whole)
+    assert reproduce_paper.saved_checkpoints(runs.Run.load(training)) == [50]  # not 100: the budget's
+
+    jobs = reading_jobs(root, hyperparams, room_dataset, 0.25)[:1]
+    reader = multiprocessing.get_context("spawn").Process(target=reproduce_paper.checkpoint_reader,
+                                                          args=(1, root, jobs, 2, 0, 1, 0.05))
+    reader.start()
+    try:
+        reading = training / "checkpoint50_evaluation_n2_seed0_complexity=0.25.csv"
+        deadline = time.monotonic() + 120
+        while not reading.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(0.5)
+        assert reading.is_file() and reader.is_alive()  # read, and waiting for the run to finish
+        shutil.copyfile(made[0].model_path, training / f"{REAL}.zip")
+        reader.join(timeout=60)
+        assert reader.exitcode == 0 and not list(training.glob("checkpoint100_*"))
+    finally:
+        reader.kill()
+
+
+def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, capsys):
+    reproduce_paper = reproduce_paper_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--read-checkpoints-alongside", "--checkpoint-frames", "1000"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert "--read-checkpoints-alongside reads the checkpoints of runs being trained" in capsys.readouterr().err
