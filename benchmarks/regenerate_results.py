@@ -1,0 +1,133 @@
+"""Regenerate every generated block of docs/RESULTS.md: each section's reproduce_paper.py commands.
+
+    python benchmarks/regenerate_results.py --from-records            # the archived sections, from their records
+    python benchmarks/regenerate_results.py                           # from scratch: trains every run first
+    python benchmarks/regenerate_results.py --sections house05s2 housegate1m --from-records
+
+The sections run in the order their runs must be trained in. From scratch, each trains its runs
+under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
+methods and seeds it was made of (a finished run is reused, so a section that reports earlier
+sections' runs trains only its new ones), then rewrites its block from every run it reports.
+That is 49 runs of 300k-1M frames, about 60 core-hours on this project's CPU machines. The runs
+are made with the code checked out, so where the code has changed since a section was written
+(RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
+the blocks is written by hand from them.
+
+``--from-records`` rewrites the blocks of the sections whose runs are archived under
+``docs/results/runs/`` (sections 14 on) from those records, in minutes, and lists the sections it
+cannot (their runs are gone with their machines).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SCRIPT = ROOT / "benchmarks" / "reproduce_paper.py"
+
+ALL_METHODS = ("paac", "unreal", "a2c_vn", "ours", "ours_no_att", "ours_no_att_dyn")
+HOUSE_READINGS = ("--late-frames", "100000", "--success-thresholds", "0.8", "0.3", "0.2", "--threshold-window", "500")
+HOUSE_TAU05 = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum", "0.05", "200000",
+               "--wrong-terminate-reward", "0", *HOUSE_READINGS)
+HOUSE_GATE = ("--envs", "VisNav-House-v0", "--gated-curriculum", "0.05", "0.05", "0.3", "--wrong-terminate-reward", "0")
+HOUSE_GATE_1M = (*HOUSE_GATE, "--frames", "1000000", *HOUSE_READINGS)
+CHECKPOINTS_1M = ("--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.05")
+
+
+@dataclasses.dataclass(frozen=True)
+class Section:
+    """One generated block of docs/RESULTS.md and the runs behind it."""
+
+    name: str
+    """``--section``: the block's marker."""
+    log_root: str
+    """Where its runs are trained."""
+    methods: tuple[str, ...]
+    seeds: tuple[int, ...]
+    args: tuple[str, ...]
+    """Every other ``reproduce_paper.py`` flag of its commands."""
+    records: str | None = None
+    """The log root of its runs' archived records, if they were kept."""
+    groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = ()
+    """(methods, seeds) of each training command, where the block reports fewer runs than every
+    method with every seed; none: one command trains them all."""
+
+    def commands(self, from_records: bool) -> list[list[str]]:
+        """The ``reproduce_paper.py`` argument lists that rewrite this block."""
+        report = ["--methods", *self.methods, "--seeds", *map(str, self.seeds), *self.args, "--section", self.name]
+        if from_records:
+            return [["--log-root", self.records, *report, "--report-only"]]
+        trainings = [["--log-root", self.log_root, "--methods", *methods, "--seeds", *map(str, seeds), *self.args,
+                      "--section", self.name]
+                     for methods, seeds in self.groups]
+        return [*trainings, ["--log-root", self.log_root, *report, *(["--report-only"] if trainings else [])]]
+
+
+SECTIONS = (
+    Section("paper", "runs/paper", ("paac", "ours"), (1,), ("--envs", "VisNav-Real-v0")),
+    Section("curriculum", "runs/investigate", ("paac", "ours"), (1,),
+            ("--envs", "VisNav-Real-v0", "--curriculum", "0.1", "200000")),
+    Section("wrong0", "runs/investigate", ALL_METHODS, (1, 2),
+            ("--envs", "VisNav-Real-v0", "--curriculum", "0.1", "200000", "--wrong-terminate-reward", "0")),
+    Section("gate", "runs/investigate", ("paac",), (1,),
+            ("--envs", "VisNav-Real-v0", "--gated-curriculum", "0.1", "0.1", "0.4", "--wrong-terminate-reward", "0")),
+    Section("house", "runs/house", ("paac", "unreal", "a2c_vn", "ours"), (1,),
+            ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum", "0.1", "200000",
+             "--wrong-terminate-reward", "0", "--late-frames", "100000")),
+    # Reported when seed 1 and PAAC's seed 2 had finished; section 14 adds the other seeds 2.
+    Section("house05", "runs/house", ALL_METHODS, (1, 2), HOUSE_TAU05, groups=((ALL_METHODS, (1,)), (("paac",), (2,)))),
+    Section("house05s2", "runs/house", ALL_METHODS, (2,), HOUSE_TAU05, records="docs/results/runs/house"),
+    Section("housegate", "runs/house", ("ours", "unreal"), (1, 2),
+            (*HOUSE_GATE, "--frames", "300000", *HOUSE_READINGS), records="docs/results/runs/house"),
+    Section("housegate-ckpt", "runs/house", ("a2c_vn",), (1,),
+            (*HOUSE_GATE, "--frames", "300000", "--eval-episodes", "200", "--late-frames", "50000",
+             "--success-thresholds", "0.8", "0.5", "0.3", "--threshold-window", "500", "--checkpoint-frames", "50000",
+             "--checkpoint-eval", "200", "0.05"),
+            records="docs/results/runs/house-ckpt"),
+    # Before section 16: its block reports these seed-2 runs, which replaced its own (made without checkpoints).
+    Section("housegate1m-ckpt", "runs/house", ("unreal", "a2c_vn"), (2,), (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
+            records="docs/results/runs/house"),
+    Section("housegate1m", "runs/house", ("ours", "unreal", "a2c_vn"), (1, 2), HOUSE_GATE_1M,
+            records="docs/results/runs/house"),
+    # After the leak fix (section 18): a log root of their own, apart from the earlier runs of the same settings.
+    Section("housegate1m-fix", "runs/house-fix", ("ours", "paac"), (2,), (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
+            records="docs/results/runs/house-fix"),
+    Section("housegate1m-fix2", "runs/house-fix", ("ours", "paac", "ours_no_att"), (1, 2),
+            (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
+            records="docs/results/runs/house-fix",
+            groups=((("ours", "paac"), (2,)), (("paac",), (1,)), (("ours_no_att",), (2,)))),
+)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    names = [section.name for section in SECTIONS]
+    parser.add_argument("--sections", nargs="+", choices=names, default=names, help="the blocks to rewrite, in "
+                        "this script's order whatever the order given (default: all)")
+    parser.add_argument("--from-records", action="store_true",
+                        help="rewrite the sections with archived records from them, without training")
+    parser.add_argument("--results", type=Path, default=ROOT / "docs" / "RESULTS.md",
+                        help="the results file (its figures go to results/ beside it)")
+    args = parser.parse_args()
+    chosen = [section for section in SECTIONS if section.name in args.sections]
+    if args.from_records:
+        unarchived = [section.name for section in chosen if section.records is None]
+        if unarchived and args.sections != names:
+            parser.error(f"no records of {', '.join(unarchived)}: their runs are gone; leave out --from-records "
+                         "to retrain them")
+        if unarchived:
+            print(f"no records of {', '.join(unarchived)} (their runs are gone): left as they are")
+        chosen = [section for section in chosen if section.records is not None]
+    for section in chosen:
+        for command in section.commands(args.from_records):
+            argv = [sys.executable, str(SCRIPT), *command, "--results", str(args.results)]
+            print("+", " ".join(argv[1:]), flush=True)
+            subprocess.run(argv, cwd=ROOT, check=True)
+
+
+if __name__ == "__main__":
+    main()

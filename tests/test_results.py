@@ -1,0 +1,70 @@
+"""benchmarks/regenerate_results.py: every generated block of docs/RESULTS.md has its commands, and
+the archived ones regenerate from their records as committed."""
+
+from __future__ import annotations
+
+import importlib.util
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "docs" / "RESULTS.md"
+SCRIPT = ROOT / "benchmarks" / "regenerate_results.py"
+
+
+@pytest.fixture(scope="module")
+def regenerate_results():
+    spec = importlib.util.spec_from_file_location("regenerate_results", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def blocks(text: str) -> dict[str, str]:
+    """The generated blocks of a results file, by section, in the file's order."""
+    return dict(re.findall(r"<!-- reproduce_paper\.py (\S+): begin -->\n(.*?)<!-- reproduce_paper\.py \1: end -->",
+                           text, flags=re.DOTALL))
+
+
+def test_every_generated_block_has_its_commands(regenerate_results):
+    names = [section.name for section in regenerate_results.SECTIONS]  # in training order, not the file's
+    assert len(set(names)) == len(names) and set(names) == set(blocks(RESULTS.read_text()))
+
+
+def test_from_scratch_a_section_trains_its_groups_then_reports_them_all(regenerate_results):
+    fix2 = next(section for section in regenerate_results.SECTIONS if section.name == "housegate1m-fix2")
+    *trainings, report = fix2.commands(from_records=False)
+    trained = [(command[command.index("--methods") + 1:command.index("--seeds")],
+                command[command.index("--seeds") + 1:command.index("--seeds") + 2]) for command in trainings]
+    assert trained == [(["ours", "paac"], ["2"]), (["paac"], ["1"]), (["ours_no_att"], ["2"])]
+    assert all("--report-only" not in command for command in trainings) and report[-1] == "--report-only"
+    assert report[:2] == ["--log-root", "runs/house-fix"]
+    whole = next(section for section in regenerate_results.SECTIONS if section.name == "housegate1m")
+    assert [command[-1] for command in whole.commands(from_records=False)] == ["housegate1m"]  # one command trains all
+
+
+def test_the_archived_sections_regenerate_from_their_records_as_committed(regenerate_results, tmp_path):
+    results = tmp_path / "RESULTS.md"
+    shutil.copyfile(RESULTS, results)
+    done = subprocess.run([sys.executable, str(SCRIPT), "--from-records", "--results", str(results)],
+                          capture_output=True, text=True, check=True)
+    assert "no records of paper, curriculum, wrong0, gate, house, house05 (their runs are gone)" in done.stdout
+    assert results.read_text() == RESULTS.read_text()
+    archived = [section.name for section in regenerate_results.SECTIONS if section.records]
+    linked = {name for section, block in blocks(RESULTS.read_text()).items() if section in archived
+              for name in re.findall(r"\]\(results/(\S+\.png)\)", block)}
+    assert linked and {figure.name for figure in (tmp_path / "results").iterdir()} == linked
+    for name in linked:
+        assert (tmp_path / "results" / name).read_bytes() == (RESULTS.parent / "results" / name).read_bytes(), name
+
+
+def test_records_that_do_not_exist_are_named(tmp_path):
+    done = subprocess.run([sys.executable, str(SCRIPT), "--from-records", "--sections", "house", "housegate",
+                           "--results", str(tmp_path / "RESULTS.md")], capture_output=True, text=True)
+    assert done.returncode == 2 and "no records of house: their runs are gone" in done.stderr
