@@ -8,7 +8,8 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 51 runs of 300k-1M frames, about 63 core-hours on this project's CPU machines. The runs
+That is 51 runs of 300k-1M frames, about 63 core-hours on this project's CPU machines by the run
+times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
 the blocks is written by hand from them.
@@ -109,17 +110,17 @@ SECTIONS = (
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     names = [section.name for section in SECTIONS]
-    parser.add_argument("--sections", nargs="+", choices=names, default=names, help="the blocks to rewrite, in "
-                        "this script's order whatever the order given (default: all)")
+    parser.add_argument("--sections", nargs="+", choices=names, help="the blocks to rewrite, in this script's "
+                        "order whatever the order given (default: all)")
     parser.add_argument("--from-records", action="store_true",
                         help="rewrite the sections with archived records from them, without training")
     parser.add_argument("--results", type=Path, default=ROOT / "docs" / "RESULTS.md",
                         help="the results file (its figures go to results/ beside it)")
     args = parser.parse_args()
-    chosen = [section for section in SECTIONS if section.name in args.sections]
+    chosen = [section for section in SECTIONS if args.sections is None or section.name in args.sections]
     if args.from_records:
         unarchived = [section.name for section in chosen if section.records is None]
-        if unarchived and args.sections != names:
+        if unarchived and args.sections is not None:
             parser.error(f"no records of {', '.join(unarchived)}: their runs are gone; leave out --from-records "
                          "to retrain them")
         if unarchived:
