@@ -5,6 +5,7 @@ summarise a file, and the bundled default dataset (each also a ``sb3-aux dataset
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +15,7 @@ import numpy as np
 from filelock import FileLock
 from tqdm.auto import tqdm
 
-from sb3_aux.envs.cache import cache_dir
+from sb3_aux.envs.cache import cache_dir, source_digest
 from sb3_aux.envs.dataset_env import coverage_map
 from sb3_aux.envs.dataset_format import (
     NavDataset,
@@ -364,8 +365,10 @@ def default_dataset_path(resolution: int = 84) -> Path:
     It is house :data:`DEFAULT_HOUSE_SEED`'s largest room of at most 250 reachable cells,
     captured with :func:`capture_house`'s defaults, cached in ``$SB3_AUX_CACHE`` (default
     ``~/.cache/sb3-aux``). Its file name carries a digest of the house layout and the capture
-    settings, so a change of the house generator builds a new file instead of reusing a stale one.
-    Processes that need it at once wait for a single build (file lock).
+    settings, and one of the sources that capture it (:func:`~sb3_aux.envs.cache.source_digest`)
+    and PyBullet's version, so a change of the house generator, the mesh, the textures or the
+    renderer builds a new file instead of reusing a stale one. Processes that need it at once wait
+    for a single build (file lock).
     """
     from sb3_aux.envs.house_layout import generate_house
 
@@ -375,7 +378,8 @@ def default_dataset_path(resolution: int = 84) -> Path:
     digest = hashlib.sha1(repr((settings, layout.rooms, layout.items)).encode() + layout.free.tobytes()).hexdigest()[:10]
     folder = cache_dir() / "datasets"
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"visnav-real-default-house{DEFAULT_HOUSE_SEED}-room{room}-{resolution}px-{digest}.hdf5"
+    path = folder / (f"visnav-real-default-house{DEFAULT_HOUSE_SEED}-room{room}-{resolution}px-{digest}"
+                     f"-code{source_digest(__name__)[:10]}-pybullet{importlib.metadata.version('pybullet')}.hdf5")
     with FileLock(os.fspath(path) + ".lock"):
         if not path.exists():
             print(f"VisNav-Real-v0: building the default dataset (once) into {path}")

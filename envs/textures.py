@@ -13,13 +13,12 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 
-from sb3_aux.envs.cache import cache_dir
+from sb3_aux.envs.cache import cache_dir, source_digest
 
 TILE = 128
 """Side in pixels of one texture in the atlas."""
 GRID = 8
 """The atlas holds GRID x GRID tiles."""
-ATLAS_VERSION = 1
 ATLAS_SEED = 20230701
 PALETTE_SIDE = 16
 """The palette tile holds PALETTE_SIDE x PALETTE_SIDE flat colours."""
@@ -203,8 +202,9 @@ def cached_atlas() -> np.ndarray:
 
 
 def atlas_path() -> str:
-    """Path of the cached atlas PNG, generated on first use."""
-    path = cache_dir() / f"texture_atlas_v{ATLAS_VERSION}.png"
+    """Path of the cached atlas PNG, generated on first use; its name carries this module's
+    :func:`~sb3_aux.envs.cache.source_digest`, so an edited texture makes a new atlas."""
+    path = cache_dir() / f"texture_atlas_{source_digest(__name__)[:10]}.png"
     if not path.exists():
         temporary = path.with_suffix(f".{np.random.default_rng().integers(1 << 30)}.png")
         cv2.imwrite(str(temporary), cv2.cvtColor(cached_atlas(), cv2.COLOR_RGB2BGR))

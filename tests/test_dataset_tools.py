@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import time
 
 import cv2
@@ -11,6 +12,7 @@ from dataset_helpers import write_a2cvn_file
 
 from sb3_aux.cli import main as cli_main
 from sb3_aux.envs.agents import ShortestPathAgent
+from sb3_aux.envs.cache import source_digest
 from sb3_aux.envs.dataset_env import DatasetNavEnv
 from sb3_aux.envs.dataset_format import load_dataset
 from sb3_aux.envs.dataset_tools import (
@@ -187,6 +189,8 @@ def test_default_dataset_is_built_once_and_reused(tmp_path, monkeypatch, capsys)
     path = default_dataset_path()
     assert str(path) in out and "building the default dataset" in out and f"house {DEFAULT_HOUSE_SEED}" in out
     assert path.parent.parent == tmp_path / "cache"
+    code = f"-code{source_digest('sb3_aux.envs.dataset_tools')[:10]}-pybullet{importlib.metadata.version('pybullet')}"
+    assert path.name.endswith(f"{code}.hdf5")
     assert 100 <= env.graph.usable.sum() <= 250
     assert path.stat().st_size < 300 * 2**20
     assert build_seconds < 120
