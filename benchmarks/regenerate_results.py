@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 51 runs of 300k-1M frames, about 63 core-hours on this project's CPU machines by the run
+That is 53 runs of 300k-1M frames, about 67 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -104,6 +104,10 @@ SECTIONS = (
     # After the normals fix (section 19): new samples of the renders, so a log root of their own again.
     Section("housegate1m-fix3", "runs/house2", ("ours_no_att_dyn",), (1, 2), (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
             records="docs/results/runs/house-fix2"),
+    # Reports section 21's runs beside its own.
+    Section("housegate1m-fix4", "runs/house2", ("ours_no_att", "ours_no_att_dyn"), (1, 2),
+            (*HOUSE_GATE_1M, *CHECKPOINTS_1M), records="docs/results/runs/house-fix2",
+            groups=((("ours_no_att",), (1, 2)),)),
 )
 
 
