@@ -49,8 +49,8 @@ def source_files(module: str) -> dict[str, Path]:
                 continue
             for candidate in imported:
                 if candidate.partition(".")[0] == top_level:
-                    spec = _find_spec(candidate)
-                    if spec is not None and spec.submodule_search_locations is None:  # a module, not a package
+                    found = _find_spec(candidate)
+                    if found is not None and found.submodule_search_locations is None:  # a module, not a package
                         pending.append(candidate)
     return files
 
