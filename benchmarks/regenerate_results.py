@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 53 runs of 300k-1M frames, about 67 core-hours on this project's CPU machines by the run
+That is 55 runs of 300k-1M frames, about 71 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -37,6 +37,8 @@ HOUSE_TAU05 = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum"
 HOUSE_GATE = ("--envs", "VisNav-House-v0", "--gated-curriculum", "0.05", "0.05", "0.3", "--wrong-terminate-reward", "0")
 HOUSE_GATE_1M = (*HOUSE_GATE, "--frames", "1000000", *HOUSE_READINGS)
 CHECKPOINTS_1M = ("--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.05")
+HOUSE_TAU05_1M = ("--envs", "VisNav-House-v0", "--frames", "1000000", "--curriculum", "0.05", "1000000",
+                  "--wrong-terminate-reward", "0", *HOUSE_READINGS, *CHECKPOINTS_1M)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,6 +110,9 @@ SECTIONS = (
     Section("housegate1m-fix4", "runs/house2", ("ours_no_att", "ours_no_att_dyn"), (1, 2),
             (*HOUSE_GATE_1M, *CHECKPOINTS_1M), records="docs/results/runs/house-fix2",
             groups=((("ours_no_att",), (1, 2)),)),
+    # Tau held at 0.05 for the whole run, so that the training SR is at one difficulty throughout.
+    Section("housetau05-1m", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M,
+            records="docs/results/runs/house-tau05"),
 )
 
 
