@@ -43,6 +43,7 @@ matplotlib.use("Agg")  # files only; no display on a server
 import pandas as pd
 import torch as th
 from filelock import FileLock
+from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
@@ -302,6 +303,14 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
     return lines
 
 
+def hyperparameter_label(overrides: dict) -> str:
+    """The run-label suffix of ``--hyperparams`` overrides, ``-<key><value>`` each in the given order
+    (``{"learning_rate_decay_frames": 1e6}``: ``-learning_rate_decay_frames1e6``)."""
+    def text(value: object) -> str:
+        return f"{value:g}".replace("e+0", "e").replace("e+", "e") if isinstance(value, float) else str(value)
+    return "".join(f"-{key}{text(value)}" for key, value in overrides.items())
+
+
 def replace_generated(document: Path, section: str, generated: str) -> None:
     """Put ``generated`` between the markers of ``section`` in ``document`` (appended with them if absent)."""
     text = document.read_text() if document.exists() else ""
@@ -336,6 +345,10 @@ def main() -> None:
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
+    parser.add_argument("--hyperparams", nargs="+", action=StoreDict, default={}, metavar="KEY:VALUE",
+                        help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
+                             "learning_rate_decay_frames:1e6 ent_coef:0.01); runs are labelled "
+                             "<method>...-<KEY><VALUE> each")
     parser.add_argument("--eval-episodes", type=int, default=1000)
     parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
     parser.add_argument("--late-frames", type=int, default=200_000,
@@ -404,6 +417,12 @@ def main() -> None:
     if args.learning_starts:
         hyperparams["learning_starts"] = args.learning_starts
         label_suffix += f"-warm{args.learning_starts}"
+    taken = sorted(set(args.hyperparams) & set(hyperparams))
+    if taken:
+        parser.error(f"--hyperparams {taken} are set by --curriculum, --gated-curriculum or --learning-starts: "
+                     f"give them there")
+    hyperparams.update(args.hyperparams)
+    label_suffix += hyperparameter_label(args.hyperparams)
     env_kwargs = {}
     if args.wrong_terminate_reward is not None:
         env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}

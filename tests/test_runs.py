@@ -421,3 +421,18 @@ def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, ca
     with pytest.raises(SystemExit):
         reproduce_paper.main()
     assert "--read-checkpoints-alongside reads the checkpoints of runs being trained" in capsys.readouterr().err
+
+
+def test_hyperparameter_overrides_label_their_runs():
+    reproduce_paper = reproduce_paper_script()
+    label = reproduce_paper.hyperparameter_label({"learning_rate_decay_frames": 1e6, "ent_coef": 0.01, "n_steps": 5})
+    assert label == "-learning_rate_decay_frames1e6-ent_coef0.01-n_steps5"
+    assert reproduce_paper.hyperparameter_label({}) == ""
+
+
+def test_hyperparameter_overrides_may_not_repeat_a_flag_s(monkeypatch, capsys):
+    reproduce_paper = reproduce_paper_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--learning-starts", "100", "--hyperparams", "learning_starts:5"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert "--hyperparams ['learning_starts'] are set by" in capsys.readouterr().err
