@@ -5,6 +5,7 @@
     python benchmarks/reproduce_paper.py --envs VisNav-Real-v0 --methods ours paac --seeds 1
     python benchmarks/reproduce_paper.py --report-only --archive docs/results/runs/paper   # ... and keep the runs' records
     python benchmarks/reproduce_paper.py --checkpoint-frames 100000 --checkpoint-eval 200 0.05   # ... and checkpoints
+    python benchmarks/reproduce_paper.py --hyperparams learning_rate_decay_frames:1e6   # a lever, in its own run labels
 
 Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
