@@ -304,6 +304,17 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
     return lines
 
 
+class HyperparamsAction(StoreDict):
+    """rl-zoo3's ``KEY:VALUE`` parsing (VALUE a Python expression), with one clear error for a bad VALUE."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        try:
+            super().__call__(parser, namespace, values, option_string)
+        except Exception as error:  # eval() of a user's text can raise anything
+            parser.error(f"{option_string} takes KEY:VALUE pairs whose VALUE is a Python expression "
+                         f"(learning_rate_decay_frames:1e6, ent_coef:0.01); {values} gives {error!r}")
+
+
 def hyperparameter_label(overrides: dict) -> str:
     """The run-label suffix of ``--hyperparams`` overrides, ``-<key><value>`` each in the given order
     (``{"learning_rate_decay_frames": 1e6}``: ``-learning_rate_decay_frames1e6``)."""
@@ -346,7 +357,7 @@ def main() -> None:
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
-    parser.add_argument("--hyperparams", nargs="+", action=StoreDict, default={}, metavar="KEY:VALUE",
+    parser.add_argument("--hyperparams", nargs="+", action=HyperparamsAction, default={}, metavar="KEY:VALUE",
                         help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
                              "learning_rate_decay_frames:1e6 ent_coef:0.01); runs are labelled "
                              "<method>...-<KEY><VALUE> each")

@@ -436,3 +436,12 @@ def test_hyperparameter_overrides_may_not_repeat_a_flag_s(monkeypatch, capsys):
     with pytest.raises(SystemExit):
         reproduce_paper.main()
     assert "--hyperparams ['learning_starts'] are set by" in capsys.readouterr().err
+
+
+def test_a_hyperparameter_value_that_is_no_python_expression_is_refused_by_name(monkeypatch, capsys):
+    reproduce_paper = reproduce_paper_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--hyperparams", "ent_coef:abc"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    error = capsys.readouterr().err
+    assert "--hyperparams takes KEY:VALUE pairs" in error and "ent_coef:abc" in error
