@@ -47,6 +47,7 @@ from filelock import FileLock
 from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
+from sb3_aux.aux_tasks import resolve_aux_tasks
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS
 
@@ -317,8 +318,12 @@ class HyperparamsAction(StoreDict):
 
 def hyperparameter_label(overrides: dict) -> str:
     """The run-label suffix of ``--hyperparams`` overrides, ``-<key><value>`` each in the given order
-    (``{"learning_rate_decay_frames": 1e6}``: ``-learning_rate_decay_frames1e6``)."""
+    (``{"learning_rate_decay_frames": 1e6}``: ``-learning_rate_decay_frames1e6``); a dict value gives
+    ``_<key><value>`` per entry (``{"aux_weights": {"depth_prediction": 0.2}}``:
+    ``-aux_weights_depth_prediction0.2``)."""
     def text(value: object) -> str:
+        if isinstance(value, dict):
+            return "".join(f"_{key}{text(entry)}" for key, entry in value.items())
         return f"{value:g}".replace("e+0", "e").replace("e+", "e") if isinstance(value, float) else str(value)
     return "".join(f"-{key}{text(value)}" for key, value in overrides.items())
 
@@ -433,6 +438,14 @@ def main() -> None:
     if taken:
         parser.error(f"--hyperparams {taken} are set by --curriculum, --gated-curriculum or --learning-starts: "
                      f"give them there")
+    if "aux_tasks" in args.hyperparams:
+        parser.error("--hyperparams aux_tasks would give every method the same tasks; --methods chooses them, "
+                     "and \"aux_weights:{'depth_prediction': 0.2}\" changes weights of each method's own")
+    for method in args.methods:  # before any run trains, not when a later method's run starts
+        try:
+            resolve_aux_tasks(method, args.hyperparams.get("aux_weights"))
+        except ValueError as error:
+            parser.error(f"--hyperparams aux_weights for --methods {method}: {error}")
     hyperparams.update(args.hyperparams)
     label_suffix += hyperparameter_label(args.hyperparams)
     env_kwargs = {}

@@ -174,6 +174,19 @@ def test_load_refuses_other_aux_tasks(room_dataset, tmp_path) -> None:  # noqa: 
         AuxA2C.load(tmp_path / "paac.zip", device="cpu", aux_tasks="ours")
 
 
+def test_aux_weights_replace_preset_weights_and_are_checked_on_load(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "unreal", aux_weights={"pixel_control": 0.1})
+    assert model.aux_task_config == {**resolve_aux_tasks("unreal"), "pixel_control": {"weight": 0.1}}
+    model.save(tmp_path / "model.zip")
+    # rl-zoo3's -i passes the run's aux_tasks and aux_weights to load: both are checked.
+    loaded = AuxA2C.load(tmp_path / "model.zip", device="cpu", aux_tasks="unreal", aux_weights={"pixel_control": 0.1})
+    assert loaded.aux_task_config == model.aux_task_config
+    with pytest.raises(ValueError, match="was trained with the aux tasks"):
+        AuxA2C.load(tmp_path / "model.zip", device="cpu", aux_tasks="unreal")
+    with pytest.raises(ValueError, match="aux_weights=\\{'pixel_control': 0.8\\}"):
+        AuxA2C.load(tmp_path / "model.zip", device="cpu", aux_weights={"pixel_control": 0.8})
+
+
 def test_load_replay_truncates_last_trajectories(room_dataset, tmp_path) -> None:  # noqa: F811
     model = small_learner(room_dataset, "unreal")
     model.learn(100)

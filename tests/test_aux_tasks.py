@@ -199,6 +199,30 @@ def test_presets_build_exactly_the_papers_tasks() -> None:
     assert {name: options["weight"] for name, options in resolve_aux_tasks("ours").items()} == table1
 
 
+def test_aux_weights_change_only_the_named_weights() -> None:
+    ours = resolve_aux_tasks("ours")
+    changed = resolve_aux_tasks("ours", {"depth_prediction": 0.2, "dynamics": 0})
+    assert changed == {**ours, "depth_prediction": {"weight": 0.2}, "dynamics": {"weight": 0.0}}
+    options = {"pixel_control": {"weight": 1.0, "gamma": 0.9}}
+    assert resolve_aux_tasks(options, {"pixel_control": 0.5}) == {"pixel_control": {"weight": 0.5, "gamma": 0.9}}
+    assert options["pixel_control"]["weight"] == 1.0  # the caller's dict is not modified
+
+
+@pytest.mark.parametrize(
+    "aux_tasks,aux_weights,message",
+    [
+        ("paac", {"depth_prediction": 0.2}, "aux_weights names ['depth_prediction'], which aux_tasks='paac' lacks"),
+        ("unreal", {"depth": 0.2}, "its tasks: pixel_control, reward_prediction, value_replay"),
+        ("ours", {"depth_prediction": -0.2}, "aux task 'depth_prediction': weight must be a number >= 0"),
+        ("ours", 0.2, "aux_weights must be a dict {task_name: weight}"),
+    ],
+)
+def test_bad_aux_weights_fail_with_the_configured_tasks(aux_tasks, aux_weights, message: str) -> None:
+    with pytest.raises(ValueError) as error:
+        resolve_aux_tasks(aux_tasks, aux_weights)
+    assert message in str(error.value)
+
+
 def test_every_built_in_task_is_registered() -> None:
     assert BUILT_IN_TASKS <= set(AUX_TASK_REGISTRY)
 

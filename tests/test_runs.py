@@ -428,6 +428,8 @@ def test_hyperparameter_overrides_label_their_runs():
     label = reproduce_paper.hyperparameter_label({"learning_rate_decay_frames": 1e6, "ent_coef": 0.01, "n_steps": 5})
     assert label == "-learning_rate_decay_frames1e6-ent_coef0.01-n_steps5"
     assert reproduce_paper.hyperparameter_label({}) == ""
+    weights = {"aux_weights": {"depth_prediction": 0.2, "reconstruction": 1e-3}}
+    assert reproduce_paper.hyperparameter_label(weights) == "-aux_weights_depth_prediction0.2_reconstruction0.001"
 
 
 def test_hyperparameter_overrides_may_not_repeat_a_flag_s(monkeypatch, capsys):
@@ -436,6 +438,23 @@ def test_hyperparameter_overrides_may_not_repeat_a_flag_s(monkeypatch, capsys):
     with pytest.raises(SystemExit):
         reproduce_paper.main()
     assert "--hyperparams ['learning_starts'] are set by" in capsys.readouterr().err
+
+
+def test_hyperparameter_overrides_may_not_replace_the_methods_aux_tasks(monkeypatch, capsys):
+    reproduce_paper = reproduce_paper_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert "--hyperparams aux_tasks would give every method the same tasks" in capsys.readouterr().err
+
+
+def test_aux_weights_for_a_task_a_method_lacks_are_refused_before_training(monkeypatch, capsys):
+    reproduce_paper = reproduce_paper_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--methods", "ours", "paac",
+                                     "--hyperparams", "aux_weights:{'depth_prediction': 0.2}"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert "aux_weights for --methods paac: aux_weights names ['depth_prediction']" in capsys.readouterr().err
 
 
 def test_a_hyperparameter_value_that_is_no_python_expression_is_refused_by_name(monkeypatch, capsys):

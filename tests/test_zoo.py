@@ -108,7 +108,7 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     assert main([
         "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "40", "-f", str(logs), "--seed", "1",
         "--eval-freq", "-1", "--log-interval", "1", "-tb", str(tensorboard), "-params", *TINY_LEARNER,
-        "--env-kwargs", *zoo_env_kwargs(room_dataset),
+        "aux_weights:{'depth_prediction': 0.2}", "--env-kwargs", *zoo_env_kwargs(room_dataset),
     ]) == 0
     run = logs / "aux_a2c" / "VisNav-Real-v0_1"  # rl-zoo3's -f layout
     assert {p.name for p in run.iterdir()} == {"0.monitor.csv", "1.monitor.csv", "VisNav-Real-v0", "VisNav-Real-v0.zip"}
@@ -118,7 +118,8 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     saved_config = yaml.unsafe_load((run / "VisNav-Real-v0" / "config.yml").read_text())
     assert saved_config["aux_tasks"] == "ours" and saved_config["n_envs"] == 2
     model = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
-    assert model.num_timesteps == 40 and model.n_envs == 2 and model.aux_task_config == resolve_aux_tasks("ours")
+    assert model.num_timesteps == 40 and model.n_envs == 2
+    assert model.aux_task_config == resolve_aux_tasks("ours", {"depth_prediction": 0.2})
     # The YAML's curriculum callback ran: it logged the complexity, rising from 0.3.
     (events,) = (tensorboard / "VisNav-Real-v0").glob("AuxA2C_1")
     accumulator = EventAccumulator(str(events))

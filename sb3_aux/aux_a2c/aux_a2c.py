@@ -75,6 +75,8 @@ class AuxA2C(A2C):
     :param rms_prop_eps: RMSprop epsilon (alpha is 0.99)
     :param aux_tasks: a preset name (``paac``, ``unreal``, ``a2c_vn``, ``ours``, ``ours_no_att``,
         ``ours_no_att_dyn``) or ``{task_name: {"weight": w, **options}}``
+    :param aux_weights: ``{task_name: w}`` replacing some weights of ``aux_tasks``, e.g. a preset
+        with one weight changed: ``aux_tasks="ours", aux_weights={"depth_prediction": 0.2}``
     :param replay_buffer_size: replay rows kept per environment
     :param replay_batch_size: replay sequences per update (shared batch, and own-sampled batches)
     :param replay_sequence_length: steps L of a shared replay sequence (it holds L + 1 rows)
@@ -104,6 +106,7 @@ class AuxA2C(A2C):
         max_grad_norm: float = 0.5,
         rms_prop_eps: float = 1e-5,
         aux_tasks: str | dict[str, dict[str, Any]] | None = "ours",
+        aux_weights: dict[str, float] | None = None,
         replay_buffer_size: int = 2000,
         replay_batch_size: int = 8,
         replay_sequence_length: int = 20,
@@ -142,7 +145,7 @@ class AuxA2C(A2C):
             _init_setup_model=False,
         )
         self.learning_rate_decay_frames = learning_rate_decay_frames
-        self.aux_task_config = resolve_aux_tasks(aux_tasks)
+        self.aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights)
         self.replay_buffer_size = replay_buffer_size
         self.replay_batch_size = replay_batch_size
         self.replay_sequence_length = replay_sequence_length
@@ -395,17 +398,21 @@ class AuxA2C(A2C):
         force_reset: bool = True,
         **kwargs: Any,
     ) -> SelfAuxA2C:
-        """SB3's ``load``; an ``aux_tasks=`` argument (rl-zoo3 passes the method's, e.g. for
-        ``-i``) must be the model's own: its heads and optimizer state belong to those tasks.
+        """SB3's ``load``; ``aux_tasks=`` and ``aux_weights=`` arguments (rl-zoo3 passes the
+        method's, e.g. for ``-i``) must give the model's own tasks: its heads and optimizer state
+        belong to those tasks and weights.
 
-        :raises ValueError: ``aux_tasks`` differs from the tasks the model was trained with
+        :raises ValueError: they differ from the tasks the model was trained with
         """
         requested = kwargs.pop("aux_tasks", None)
+        requested_weights = kwargs.pop("aux_weights", None)
         model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
-        if requested is not None and resolve_aux_tasks(requested) != model.aux_task_config:
+        if requested_weights is not None and requested is None:
+            requested = model.aux_task_config
+        if requested is not None and resolve_aux_tasks(requested, requested_weights) != model.aux_task_config:
             raise ValueError(
                 f"{path} was trained with the aux tasks {model.aux_task_config}, but loading asked for "
-                f"aux_tasks={requested!r}. A loaded model keeps its tasks and their heads: continue it with the "
+                f"aux_tasks={requested!r}, aux_weights={requested_weights!r}. A loaded model keeps its tasks and their heads: continue it with the "
                 "method it was trained with (sb3-aux train --method <that method> -i ...), or train the other "
                 "method from scratch."
             )

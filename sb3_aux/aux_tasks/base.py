@@ -172,12 +172,28 @@ def _option_names(task_class: type[AuxTask]) -> set[str]:
     return {p.name for p in parameters if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
 
 
-def resolve_aux_tasks(aux_tasks: str | Mapping[str, Mapping[str, Any]] | None) -> AuxTaskConfig:
+def resolve_aux_tasks(
+    aux_tasks: str | Mapping[str, Mapping[str, Any]] | None, aux_weights: Mapping[str, float] | None = None
+) -> AuxTaskConfig:
     """A preset name or a ``{name: {"weight": w, **options}}`` mapping -> a checked config.
 
-    :raises ValueError: for an unknown preset, task name or option, or a bad weight; the
-        message lists what is registered.
+    :param aux_weights: ``{name: w}`` replacing the weights of some of ``aux_tasks``' tasks, so that a
+        preset can be kept with one weight changed (``"ours"``, ``{"depth_prediction": 0.2}``)
+    :raises ValueError: for an unknown preset, task name or option, a bad weight, or a weight
+        for a task ``aux_tasks`` lacks; the message lists what is registered or configured.
     """
+    if aux_weights is not None and not isinstance(aux_weights, Mapping):
+        raise ValueError(f"aux_weights must be a dict {{task_name: weight}}, got {aux_weights!r}")
+    if aux_weights:
+        config = resolve_aux_tasks(aux_tasks)
+        missing = sorted(set(aux_weights) - set(config))
+        if missing:
+            raise ValueError(
+                f"aux_weights names {missing}, which aux_tasks={aux_tasks!r} lacks; its tasks: "
+                f"{', '.join(config) or '(none)'}. Add the task to aux_tasks or drop its weight."
+            )
+        return resolve_aux_tasks({name: {**options, "weight": aux_weights.get(name, options["weight"])}
+                                  for name, options in config.items()})
     if aux_tasks is None:
         return {}
     if isinstance(aux_tasks, str):
