@@ -432,35 +432,22 @@ def test_hyperparameter_overrides_label_their_runs():
     assert reproduce_paper.hyperparameter_label(weights) == "-aux_weights_depth_prediction0.2_reconstruction0.001"
 
 
-def test_hyperparameter_overrides_may_not_repeat_a_flag_s(monkeypatch, capsys):
+@pytest.mark.parametrize(
+    "argv,messages",
+    [
+        (["--learning-starts", "100", "--hyperparams", "learning_starts:5"], ["--hyperparams ['learning_starts'] are set by"]),
+        (["--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"],
+         ["--hyperparams aux_tasks would give every method the same tasks"]),
+        # Checked for every method before the first run trains.
+        (["--methods", "ours", "paac", "--hyperparams", "aux_weights:{'depth_prediction': 0.2}"],
+         ["aux_weights for --methods paac: aux_weights names ['depth_prediction']"]),
+        (["--hyperparams", "ent_coef:abc"], ["--hyperparams takes KEY:VALUE pairs", "ent_coef:abc"]),
+    ],
+)
+def test_bad_hyperparameter_overrides_are_refused_with_one_error(monkeypatch, capsys, argv, messages):
     reproduce_paper = reproduce_paper_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--learning-starts", "100", "--hyperparams", "learning_starts:5"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert "--hyperparams ['learning_starts'] are set by" in capsys.readouterr().err
-
-
-def test_hyperparameter_overrides_may_not_replace_the_methods_aux_tasks(monkeypatch, capsys):
-    reproduce_paper = reproduce_paper_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert "--hyperparams aux_tasks would give every method the same tasks" in capsys.readouterr().err
-
-
-def test_aux_weights_for_a_task_a_method_lacks_are_refused_before_training(monkeypatch, capsys):
-    reproduce_paper = reproduce_paper_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--methods", "ours", "paac",
-                                     "--hyperparams", "aux_weights:{'depth_prediction': 0.2}"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert "aux_weights for --methods paac: aux_weights names ['depth_prediction']" in capsys.readouterr().err
-
-
-def test_a_hyperparameter_value_that_is_no_python_expression_is_refused_by_name(monkeypatch, capsys):
-    reproduce_paper = reproduce_paper_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--hyperparams", "ent_coef:abc"])
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", *argv])
     with pytest.raises(SystemExit):
         reproduce_paper.main()
     error = capsys.readouterr().err
-    assert "--hyperparams takes KEY:VALUE pairs" in error and "ent_coef:abc" in error
+    assert all(message in error for message in messages), error
