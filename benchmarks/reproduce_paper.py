@@ -256,6 +256,8 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
               f"policy, {plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
     lines += ["SR by the task's shortest-path length (actions), seeds pooled:", "",
               markdown_table(runs.success_by_path_length(results)), ""]
+    lines += ["How the evaluation episodes end, seeds pooled: shares of the episodes (GD: the final distance to the "
+              "goal), and the median steps of a success:", "", markdown_table(runs.episode_outcomes(results)), ""]
 
     late = runs.late_training_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, late_frames)
     late["episodes"] = late["episodes"].round().astype(int)
@@ -302,6 +304,10 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
             orient="index")
         lines += [f"Frames until the SR at tau {tau:g} first reaches {threshold:g} "
                   "(- : no checkpoint or final model did):", "", markdown_table(reached, digits=0), ""]
+    final_models = {f"{runs.METHOD_TITLES[m]} seed {seed}": by_frames[max(by_frames)]
+                    for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()}
+    lines += [f"How the final models' episodes at tau {tau:g} end: shares of the episodes (GD: the final distance to "
+              "the goal), and the median steps of a success:", "", markdown_table(runs.episode_outcomes(final_models)), ""]
     return lines
 
 

@@ -626,15 +626,49 @@ def success_by_path_length(
     labels = [f"{low + 1}-{high}" for low, high in zip(edges, edges[1:])] + [f">{edges[-1]}"]
     rows, counts = {}, None
     for name, evaluations in results.items():
-        if isinstance(evaluations, NavigationMetrics):
-            evaluations = [evaluations]
-        episodes = pd.DataFrame([row for e in evaluations for row in e.episode_rows()])
+        evaluations = _evaluation_list(evaluations)
+        episodes = _pooled_episodes(evaluations)
         binned = pd.cut(episodes["shortest_path_length"], [*edges, math.inf], labels=labels)
         grouped = episodes.groupby(binned, observed=False)["success"]
         rows[name] = grouped.mean()
         counts = (grouped.size() // len(evaluations)) if counts is None else counts
     table = pd.DataFrame.from_dict(rows, orient="index")
     return table.rename(columns=lambda label: f"{label} ({counts[label]})")
+
+
+NEAR_GOAL_METRES = 0.7
+""":func:`episode_outcomes`' line between a near and a far wrong terminate: within about three
+0.2 m steps of the goal position, where a view facing the goal's way differs little from it."""
+
+
+def episode_outcomes(
+    results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]], near: float = NEAR_GOAL_METRES
+) -> pd.DataFrame:
+    """How the episodes end: one row per name (all its evaluations pooled), the shares of
+    ``success``, of wrong terminates ending within ``near`` metres of the goal (GD) and beyond it,
+    and of the step limit (they sum to 1), then the median steps of a success. Tells a method
+    that stops beside the goal from one that stops anywhere or wanders."""
+    rows = {}
+    for name, evaluations in results.items():
+        episodes = _pooled_episodes(_evaluation_list(evaluations))
+        wrong = ~episodes["success"] & ~episodes["truncated"]
+        near_goal = episodes["final_distance_to_goal"] <= near
+        rows[name] = {
+            "success": episodes["success"].mean(),
+            f"wrong terminate <= {near:g} m": (wrong & near_goal).mean(),
+            f"wrong terminate > {near:g} m": (wrong & ~near_goal).mean(),
+            "step limit": episodes["truncated"].mean(),
+            "success steps (median)": episodes.loc[episodes["success"], "length"].median(),
+        }
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
+def _evaluation_list(evaluations: NavigationMetrics | Sequence[NavigationMetrics]) -> Sequence[NavigationMetrics]:
+    return [evaluations] if isinstance(evaluations, NavigationMetrics) else evaluations
+
+
+def _pooled_episodes(evaluations: Sequence[NavigationMetrics]) -> pd.DataFrame:
+    return pd.DataFrame([row for e in evaluations for row in e.episode_rows()])
 
 
 @dataclasses.dataclass(frozen=True)

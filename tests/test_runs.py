@@ -208,6 +208,17 @@ def test_evaluate_runs_beside_the_references(room_runs, room_dataset):  # noqa: 
     assert (by_length.loc["Shortest path"].dropna() == 1.0).all()
     far = [e.success for m in results["Ours"] for e in m.episodes if e.shortest_path_length > 2]
     assert far and by_length.loc["Ours", f">2 ({3 - near})"] == pytest.approx(np.mean(far))
+    outcomes = runs.episode_outcomes(results, near=0.5)
+    shares = ["success", "wrong terminate <= 0.5 m", "wrong terminate > 0.5 m", "step limit"]
+    assert outcomes.columns.tolist() == [*shares, "success steps (median)"]
+    assert outcomes[shares].sum(axis=1).to_numpy() == pytest.approx(1.0)
+    shortest = results["Shortest path"].episodes
+    assert outcomes.loc["Shortest path", "success"] == 1.0
+    assert outcomes.loc["Shortest path", "success steps (median)"] == np.median([e.shortest_path_length for e in shortest])
+    for name, pooled in (("Ours", [e for m in results["Ours"] for e in m.episodes]), ("Random", results["Random"].episodes)):
+        far_stops = [not e.success and not e.truncated and e.final_distance_to_goal > 0.5 for e in pooled]
+        assert outcomes.loc[name, "wrong terminate > 0.5 m"] == pytest.approx(np.mean(far_stops))
+        assert outcomes.loc[name, "step limit"] == pytest.approx(np.mean([e.truncated for e in pooled]))
 
 
 def test_a_run_is_told_from_another_trainer_s_run_of_its_label(room_dataset, tmp_path):  # noqa: F811
