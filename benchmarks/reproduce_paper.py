@@ -307,7 +307,8 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
     final_models = {f"{runs.METHOD_TITLES[m]} seed {seed}": by_frames[max(by_frames)]
                     for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()}
     lines += [f"How the final models' episodes at tau {tau:g} end: shares of the episodes (GD: the final distance to "
-              "the goal), and the median steps of a success:", "", markdown_table(runs.episode_outcomes(final_models)), ""]
+              "the goal), and the median steps of a success:", "",
+              markdown_table(runs.episode_outcomes(final_models)), ""]
     return lines
 
 

@@ -215,7 +215,8 @@ def test_evaluate_runs_beside_the_references(room_runs, room_dataset):  # noqa: 
     shortest = results["Shortest path"].episodes
     assert outcomes.loc["Shortest path", "success"] == 1.0
     assert outcomes.loc["Shortest path", "success steps (median)"] == np.median([e.shortest_path_length for e in shortest])
-    for name, pooled in (("Ours", [e for m in results["Ours"] for e in m.episodes]), ("Random", results["Random"].episodes)):
+    pooled_by_name = {"Ours": [e for m in results["Ours"] for e in m.episodes], "Random": results["Random"].episodes}
+    for name, pooled in pooled_by_name.items():
         far_stops = [not e.success and not e.truncated and e.final_distance_to_goal > 0.5 for e in pooled]
         assert outcomes.loc[name, "wrong terminate > 0.5 m"] == pytest.approx(np.mean(far_stops))
         assert outcomes.loc[name, "step limit"] == pytest.approx(np.mean([e.truncated for e in pooled]))
@@ -446,7 +447,8 @@ def test_hyperparameter_overrides_label_their_runs():
 @pytest.mark.parametrize(
     "argv,messages",
     [
-        (["--learning-starts", "100", "--hyperparams", "learning_starts:5"], ["--hyperparams ['learning_starts'] are set by"]),
+        (["--learning-starts", "100", "--hyperparams", "learning_starts:5"],
+         ["--hyperparams ['learning_starts'] are set by"]),
         (["--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"],
          ["--hyperparams aux_tasks would give every method the same tasks"]),
         # Checked for every method before the first run trains.

@@ -412,9 +412,9 @@ class AuxA2C(A2C):
         if requested is not None and resolve_aux_tasks(requested, requested_weights) != model.aux_task_config:
             raise ValueError(
                 f"{path} was trained with the aux tasks {model.aux_task_config}, but loading asked for "
-                f"aux_tasks={requested!r}, aux_weights={requested_weights!r}. A loaded model keeps its tasks and their heads: continue it with the "
-                "method it was trained with (sb3-aux train --method <that method> -i ...), or train the other "
-                "method from scratch."
+                f"aux_tasks={requested!r}, aux_weights={requested_weights!r}. A loaded model keeps its tasks and "
+                "their heads: continue it with the method it was trained with (sb3-aux train --method <that "
+                "method> -i ...), or train the other method from scratch."
             )
         return model
 
