@@ -80,15 +80,15 @@ def convert_aux_a2c_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
     """Optuna trial parameters (flat ``weight_<task>`` floats) -> ``AuxA2C`` keyword arguments.
 
     rl-zoo3 calls it on a stored trial's parameters for ``--trial-id`` and for the best trial's
-    reported hyperparameters.
+    reported hyperparameters. The weights come back as ``aux_weights`` over the
+    :data:`TUNED_AUX_TASKS` preset, so a trained trial's ``config.yml`` still names its method.
     """
-    hyperparams = {key: value for key, value in sampled_params.items() if not key.startswith("weight_")}
-    aux_tasks = {}
-    for task, options in AUX_TASK_PRESETS[TUNED_AUX_TASKS].items():
-        weight = sampled_params.get(f"weight_{task}", options.get("weight", 1.0))
-        aux_tasks[task] = {**options, "weight": weight}
-    hyperparams["aux_tasks"] = aux_tasks
-    return hyperparams
+    prefix = "weight_"
+    return {
+        **{key: value for key, value in sampled_params.items() if not key.startswith(prefix)},
+        "aux_tasks": TUNED_AUX_TASKS,
+        "aux_weights": {key[len(prefix):]: value for key, value in sampled_params.items() if key.startswith(prefix)},
+    }
 
 
 class NavExperimentManager(ExperimentManager):

@@ -178,10 +178,10 @@ def test_optimize_with_two_workers_sharing_a_journal_storage(room_dataset, tmp_p
     assert [trial.state for trial in study.trials] == [TrialState.COMPLETE] * 2  # one trial from each worker
     for trial in study.trials:
         hyperparams = convert_aux_a2c_params(trial.params)
-        assert set(hyperparams["aux_tasks"]) == set(AUX_TASK_PRESETS["ours"])
-        assert resolve_aux_tasks(hyperparams["aux_tasks"])  # the sampled weights make a valid config
+        assert hyperparams["aux_tasks"] == "ours" and set(hyperparams["aux_weights"]) == set(AUX_TASK_PRESETS["ours"])
+        tasks = resolve_aux_tasks(hyperparams["aux_tasks"], hyperparams["aux_weights"])  # a valid config
         for task, options in AUX_TASK_PRESETS["ours"].items():
-            assert options["weight"] / 10 <= hyperparams["aux_tasks"][task]["weight"] <= options["weight"] * 10
+            assert options["weight"] / 10 <= tasks[task]["weight"] <= options["weight"] * 10
 
 
 def test_sigterm_stops_training_and_saves_the_model(room_dataset, tmp_path):  # noqa: F811
