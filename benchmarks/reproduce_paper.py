@@ -34,7 +34,7 @@ import multiprocessing
 import shutil
 import time
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import matplotlib
@@ -61,18 +61,25 @@ SUCCESS_THRESHOLDS = (0.8,)
 """Training success rates whose first frame is tabulated: the paper's speed claim is about 0.8."""
 
 
-def markdown_table(table: pd.DataFrame, digits: int = 3) -> str:
-    """A GitHub markdown table of a DataFrame (index as the first column)."""
-    def cell(value: object) -> str:
+def markdown_table(table: pd.DataFrame, digits: int = 3, column_digits: Mapping[str, int] | None = None) -> str:
+    """A GitHub markdown table of a DataFrame (index as the first column); floats to ``digits``
+    decimals, or to ``column_digits[column]``."""
+    def cell(column: str, value: object) -> str:
         if isinstance(value, float):
-            return "-" if pd.isna(value) else f"{value:,.{digits}f}"
+            return "-" if pd.isna(value) else f"{value:,.{(column_digits or {}).get(column, digits)}f}"
         return str(value)
 
     header = ["", *map(str, table.columns)]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     # object dtype: a row keeps each column's type (ints stay ints)
-    lines += ["| " + " | ".join([str(name), *map(cell, row)]) + " |" for name, row in table.astype(object).iterrows()]
+    lines += ["| " + " | ".join([str(name), *(cell(column, value) for column, value in row.items())]) + " |"
+              for name, row in table.astype(object).iterrows()]
     return "\n".join(lines)
+
+
+def outcomes_table(results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]]) -> str:
+    """:func:`runs.episode_outcomes` in markdown; a median of whole steps is whole or a half, so one decimal."""
+    return markdown_table(runs.episode_outcomes(results), column_digits={runs.SUCCESS_STEPS_MEDIAN: 1})
 
 
 def evaluation_name(n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> str:
@@ -257,7 +264,7 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
     lines += ["SR by the task's shortest-path length (actions), seeds pooled:", "",
               markdown_table(runs.success_by_path_length(results)), ""]
     lines += ["How the evaluation episodes end, seeds pooled: shares of the episodes (GD: the final distance to the "
-              "goal), and the median steps of a success:", "", markdown_table(runs.episode_outcomes(results)), ""]
+              "goal), and the median steps of a success:", "", outcomes_table(results), ""]
 
     late = runs.late_training_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, late_frames)
     late["episodes"] = late["episodes"].round().astype(int)
@@ -308,7 +315,7 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
                     for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()}
     lines += [f"How the final models' episodes at tau {tau:g} end: shares of the episodes (GD: the final distance to "
               "the goal), and the median steps of a success:", "",
-              markdown_table(runs.episode_outcomes(final_models)), ""]
+              outcomes_table(final_models), ""]
     return lines
 
 

@@ -641,6 +641,10 @@ NEAR_GOAL_METRES = 0.7
 0.2 m steps of the goal position, where a view facing the goal's way differs little from it."""
 
 
+SUCCESS_STEPS_MEDIAN = "success steps (median)"
+""":func:`episode_outcomes`' column of the median steps of a success."""
+
+
 def episode_outcomes(
     results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]], near: float = NEAR_GOAL_METRES
 ) -> pd.DataFrame:
@@ -658,7 +662,7 @@ def episode_outcomes(
             f"wrong terminate <= {near:g} m": (wrong & near_goal).mean(),
             f"wrong terminate > {near:g} m": (wrong & ~near_goal).mean(),
             "step limit": episodes["truncated"].mean(),
-            "success steps (median)": episodes.loc[episodes["success"], "length"].median(),
+            SUCCESS_STEPS_MEDIAN: episodes.loc[episodes["success"], "length"].median(),
         }
     return pd.DataFrame.from_dict(rows, orient="index")
 
