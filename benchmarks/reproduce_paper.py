@@ -77,9 +77,10 @@ def markdown_table(table: pd.DataFrame, digits: int = 3, column_digits: Mapping[
     return "\n".join(lines)
 
 
-def outcomes_table(results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]]) -> str:
-    """:func:`runs.episode_outcomes` in markdown; a median of whole steps is whole or a half, so one decimal."""
-    return markdown_table(runs.episode_outcomes(results), column_digits={runs.SUCCESS_STEPS_MEDIAN: 1})
+def outcomes_table(outcomes: pd.DataFrame) -> str:
+    """:func:`runs.episode_outcomes` or :func:`runs.late_training_outcomes` in markdown; a median of
+    whole steps is whole or a half, so one decimal."""
+    return markdown_table(outcomes, column_digits={runs.SUCCESS_STEPS_MEDIAN: 1})
 
 
 def evaluation_name(n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> str:
@@ -264,19 +265,22 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
     lines += ["SR by the task's shortest-path length (actions), seeds pooled:", "",
               markdown_table(runs.success_by_path_length(results)), ""]
     lines += ["How the evaluation episodes end, seeds pooled: shares of the episodes (GD: the final distance to the "
-              "goal), and the median steps of a success:", "", outcomes_table(results), ""]
+              "goal), and the median steps of a success:", "", outcomes_table(runs.episode_outcomes(results)), ""]
 
-    late = runs.late_training_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, late_frames)
+    named = {runs.METHOD_TITLES[m]: group for m, group in trained.items()}
+    late = runs.late_training_table(named, late_frames)
     late["episodes"] = late["episodes"].round().astype(int)
     lines += [f"Training episodes of the last {late_frames:,} frames of each run (every episode that ended there; "
               "sampled actions; at the curriculum's difficulty then, not the evaluation's full one): SR per seed, then "
               "means over seeds of SR, episode length and episodes averaged. A steadier score of where a run ended "
               "than one evaluation of its final model:", "",
               markdown_table(late), ""]
+    lines += ["How those training episodes end, seeds pooled: shares of the episodes, and the median steps of a "
+              "success:", "", outcomes_table(runs.late_training_outcomes(named, late_frames)), ""]
 
     window = threshold_window or plan.window
     for threshold in success_thresholds:
-        reached = runs.threshold_table({runs.METHOD_TITLES[m]: g for m, g in trained.items()}, threshold, window)
+        reached = runs.threshold_table(named, threshold, window)
         lines += [f"Frames until the training success rate (last {window} episodes) first reaches {threshold:g} "
                   "(- : not within the run):", "", markdown_table(reached, digits=0), ""]
     return lines
@@ -315,7 +319,7 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
                     for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()}
     lines += [f"How the final models' episodes at tau {tau:g} end: shares of the episodes (GD: the final distance to "
               "the goal), and the median steps of a success:", "",
-              outcomes_table(final_models), ""]
+              outcomes_table(runs.episode_outcomes(final_models)), ""]
     return lines
 
 

@@ -144,6 +144,12 @@ class Run:
         return dict(self.args.get("env_kwargs") or {})
 
     @property
+    def max_episode_steps(self) -> int:
+        """The step limit of its training episodes: ``--env-kwargs max_episode_steps``, else the
+        env's registered one."""
+        return int(self.env_kwargs.get("max_episode_steps") or gym.spec(self.env_id).max_episode_steps)
+
+    @property
     def hyperparams(self) -> dict[str, Any]:
         """The ``-params`` overrides."""
         return dict(self.args.get("hyperparams") or {})
@@ -440,21 +446,65 @@ def threshold_table(runs_by_name: Mapping[str, Sequence[Run]], threshold: float,
     ).rename(columns=lambda seed: f"seed {seed}")
 
 
-def late_training(episodes: pd.DataFrame, last_frames: int) -> pd.Series:
-    """Mean ``success`` and ``length`` of the episodes that ended in the last ``last_frames``
-    frames up to the run's last finished episode, and their number (``episodes``). Thousands of
-    episodes near the end of training: a steadier score of where a run ended than one evaluation
-    of its final model, which may be caught in a swing between early terminates and wandering."""
+def late_episodes(episodes: pd.DataFrame, last_frames: int) -> pd.DataFrame:
+    """The episodes that ended in the last ``last_frames`` frames up to the run's last finished episode."""
     if last_frames <= 0:
         raise ValueError(f"last_frames must be a positive number of frames, got {last_frames!r}.")
-    return frame_window(episodes, episodes["frames"].max(), last_frames)
+    return episodes[episodes["frames"] > episodes["frames"].max() - last_frames]
+
+
+def late_training(episodes: pd.DataFrame, last_frames: int) -> pd.Series:
+    """Mean ``success`` and ``length`` of the :func:`late_episodes`, and their number (``episodes``).
+    Thousands of episodes near the end of training: a steadier score of where a run ended than one
+    evaluation of its final model, which may be caught in a swing between early terminates and wandering."""
+    return _scores(late_episodes(episodes, last_frames))
 
 
 def frame_window(episodes: pd.DataFrame, end: int, frames: int) -> pd.Series:
     """Mean ``success`` and ``length`` of the episodes that ended in ``(end - frames, end]``
     (NaN where none did), and their number (``episodes``)."""
-    ended = episodes[(episodes["frames"] > end - frames) & (episodes["frames"] <= end)]
+    return _scores(episodes[(episodes["frames"] > end - frames) & (episodes["frames"] <= end)])
+
+
+def _scores(ended: pd.DataFrame) -> pd.Series:
     return pd.Series({"success": ended["success"].mean(), "length": ended["length"].mean(), "episodes": len(ended)})
+
+
+QUICK_STOP_STEPS = 10
+""":func:`training_outcomes`' line between a quick wrong terminate and a later one: fewer steps than
+a look around (four turns) and a few moves take."""
+
+
+def training_outcomes(episodes: pd.DataFrame, step_limit: int, quick_steps: int = QUICK_STOP_STEPS) -> pd.Series:
+    """How training episodes end: the shares of ``success``, of wrong terminates in fewer than
+    ``quick_steps`` steps and in more, and of the ``step_limit`` (they sum to 1), then the median
+    steps of a success. Monitor files hold no distance to the goal, so unlike
+    :func:`episode_outcomes` the wrong terminates split by when they came, not where."""
+    limited = ~episodes["success"] & (episodes["length"] >= step_limit)
+    wrong = ~episodes["success"] & ~limited
+    quick = episodes["length"] < quick_steps
+    return pd.Series({
+        "success": episodes["success"].mean(),
+        f"wrong terminate < {quick_steps} steps": (wrong & quick).mean(),
+        f"wrong terminate >= {quick_steps} steps": (wrong & ~quick).mean(),
+        "step limit": limited.mean(),
+        SUCCESS_STEPS_MEDIAN: episodes.loc[episodes["success"], "length"].median(),
+    })
+
+
+def late_training_outcomes(runs_by_name: Mapping[str, Sequence[Run]], last_frames: int) -> pd.DataFrame:
+    """:func:`training_outcomes` of every run's :func:`late_episodes`: one row per name, its seeds' episodes pooled.
+
+    :raises ValueError: when a name's runs have different step limits
+    """
+    rows = {}
+    for name, group in runs_by_name.items():
+        limits = {run.max_episode_steps for run in group}
+        if len(limits) > 1:
+            raise ValueError(f"{name}'s runs have different step limits {sorted(limits)}: tabulate them apart.")
+        rows[name] = training_outcomes(pd.concat([late_episodes(load_episodes(run), last_frames) for run in group]),
+                                       step_limit=limits.pop())
+    return pd.DataFrame.from_dict(rows, orient="index")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -99,6 +99,18 @@ def test_late_training_scores_only_the_episodes_that_ended_near_the_end():
         runs.late_training(episodes, last_frames=0)
 
 
+def test_training_outcomes_split_the_wrong_terminates_by_when_they_came(tmp_path):
+    write_monitor(tmp_path, 0, [(1.0, 3), (0.0, 4), (0.0, 12), (0.0, 20), (1.0, 20), (1.0, 7)])
+    outcomes = runs.training_outcomes(runs.load_episodes(tmp_path), step_limit=20, quick_steps=10)
+    # A success on the last allowed step is a success, not the step limit.
+    assert outcomes.tolist() == pytest.approx([3 / 6, 1 / 6, 1 / 6, 1 / 6, 7.0])
+    assert outcomes.index[1:3].tolist() == ["wrong terminate < 10 steps", "wrong terminate >= 10 steps"]
+    mixed = [runs.Run(tmp_path, {"env": REAL, "env_kwargs": {"max_episode_steps": limit}}, {}) for limit in (20, 30)]
+    assert [run.max_episode_steps for run in mixed] == [20, 30]
+    with pytest.raises(ValueError, match=r"different step limits \[20, 30\]"):
+        runs.late_training_outcomes({"Ours": mixed}, last_frames=10)
+
+
 def test_frame_window_scores_the_episodes_that_ended_in_it():
     episodes = pd.DataFrame({"frames": [10, 20, 30, 40, 50, 60], "length": [1, 2, 3, 4, 5, 9],
                              "success": [True, True, True, False, False, True]})
@@ -190,6 +202,11 @@ def test_curves_plot_and_threshold_table_of_real_runs(room_runs):
     per_seed = [runs.late_training(runs.load_episodes(run), FRAMES // 2)["success"] for run in made]
     assert late.loc["Ours", "SR"] == pytest.approx(np.mean(per_seed))
     assert math.isnan(late.loc["Ours seed 2", "SR seed 1"]) and late.loc["Ours seed 2", "SR"] == pytest.approx(per_seed[1])
+    outcomes = runs.late_training_outcomes({"Ours": made}, last_frames=FRAMES // 2)
+    pooled = pd.concat([runs.late_episodes(runs.load_episodes(run), FRAMES // 2) for run in made])
+    assert made[0].max_episode_steps == 300  # VisNav-Real-v0's registered limit
+    assert outcomes.loc["Ours", "success"] == pytest.approx(pooled["success"].mean())
+    assert outcomes.loc["Ours"].iloc[:4].sum() == pytest.approx(1.0)
 
 
 def test_evaluate_runs_beside_the_references(room_runs, room_dataset):  # noqa: F811
