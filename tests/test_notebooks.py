@@ -35,7 +35,8 @@ RUNS = {
 
 
 LATE_TRAINING_NOTEBOOKS = ("compare_methods", "ablations")
-"""Notebooks that also print :func:`sb3_aux.runs.late_training_table` (cell tagged ``late-training-table``)."""
+"""Notebooks that also print :func:`sb3_aux.runs.late_training_table` and :func:`~sb3_aux.runs.late_training_outcomes`
+(cells tagged ``late-training-table`` and ``late-training-outcomes``)."""
 
 
 def printed_by(notebook: nbformat.NotebookNode, tag: str) -> str:
@@ -86,6 +87,11 @@ def test_notebook_runs_in_quick_mode(path: Path, workdir: Path):
         printed = printed_by(notebook, "late-training-table")
         rows = printed.splitlines()[2:]  # lines 0-1: title, header
         assert [row.split("  ")[0] for row in rows] == TABLE_ROWS[path.stem], printed
+        printed = printed_by(notebook, "late-training-outcomes")
+        rows = printed.splitlines()[2:]  # lines 0-1: title, header
+        assert [row.split("  ")[0] for row in rows] == TABLE_ROWS[path.stem], printed
+        for row in rows:  # success, two kinds of wrong terminate and the step limit: every episode once
+            assert sum(map(float, row.split()[-5:-1])) == pytest.approx(1.0, abs=0.003), printed
     images = [output for cell in notebook.cells for output in cell.get("outputs", []) if "image/png" in output.get("data", {})]
     assert len(images) == 1  # the learning curves
 
