@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 59 runs of 300k-1M frames, about 78 core-hours on this project's CPU machines by the run
+That is 61 runs of 300k-1M frames, about 81 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -41,6 +41,7 @@ HOUSE_TAU05_1M = ("--envs", "VisNav-House-v0", "--frames", "1000000", "--curricu
                   "--wrong-terminate-reward", "0", *HOUSE_READINGS, *CHECKPOINTS_1M)
 HOUSE_TAU05_1M_LR_DECAY = (*HOUSE_TAU05_1M, "--hyperparams", "learning_rate_decay_frames:1e6")
 HOUSE_TAU05_1M_ENTROPY = (*HOUSE_TAU05_1M, "--hyperparams", "ent_coef:0.01")
+HOUSE_TAU05_1M_DEPTH = (*HOUSE_TAU05_1M, "--hyperparams", "aux_weights:{'depth_prediction': 0.2}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -120,6 +121,9 @@ SECTIONS = (
             records="docs/results/runs/house-tau05"),
     # The same as housetau05-1m, with ten times Table 1's entropy weight.
     Section("housetau05-1m-ent01", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M_ENTROPY,
+            records="docs/results/runs/house-tau05"),
+    # The same as housetau05-1m, with ten times Table 1's depth-prediction weight.
+    Section("housetau05-1m-depth02", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M_DEPTH,
             records="docs/results/runs/house-tau05"),
 )
 
