@@ -470,6 +470,9 @@ def _scores(ended: pd.DataFrame) -> pd.Series:
     return pd.Series({"success": ended["success"].mean(), "length": ended["length"].mean(), "episodes": len(ended)})
 
 
+SUCCESS_STEPS_MEDIAN = "success steps (median)"
+"""The column of the median steps of a success, in :func:`training_outcomes` and :func:`episode_outcomes`."""
+
 QUICK_STOP_STEPS = 10
 """:func:`training_outcomes`' line between a quick wrong terminate and a later one: fewer steps than
 a look around (four turns) and a few moves take."""
@@ -689,10 +692,6 @@ def success_by_path_length(
 NEAR_GOAL_METRES = 0.7
 """:func:`episode_outcomes`' line between a near and a far wrong terminate: within about three
 0.2 m steps of the goal position, where a view facing the goal's way differs little from it."""
-
-
-SUCCESS_STEPS_MEDIAN = "success steps (median)"
-""":func:`episode_outcomes`' column of the median steps of a success."""
 
 
 def episode_outcomes(
