@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 61 runs of 300k-1M frames, about 81 core-hours on this project's CPU machines by the run
+That is 63 runs of 300k-1M frames, about 84 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -125,6 +125,9 @@ SECTIONS = (
     # The same as housetau05-1m, with ten times Table 1's depth-prediction weight.
     Section("housetau05-1m-depth02", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M_DEPTH,
             records="docs/results/runs/house-tau05"),
+    # Its second seeds, reported beside section 26's.
+    Section("housetau05-1m-depth02s2", "runs/house-tau05", ("ours", "a2c_vn"), (1, 2), HOUSE_TAU05_1M_DEPTH,
+            records="docs/results/runs/house-tau05", groups=((("ours", "a2c_vn"), (2,)),)),
 )
 
 
