@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 63 runs of 300k-1M frames, about 84 core-hours on this project's CPU machines by the run
+That is 65 runs of 300k-1M frames, about 87 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -127,6 +127,9 @@ SECTIONS = (
             records="docs/results/runs/house-tau05"),
     # Its second seeds, reported beside section 26's.
     Section("housetau05-1m-depth02s2", "runs/house-tau05", ("ours", "a2c_vn"), (1, 2), HOUSE_TAU05_1M_DEPTH,
+            records="docs/results/runs/house-tau05", groups=((("ours", "a2c_vn"), (2,)),)),
+    # Section 23's second seeds, reported beside its first.
+    Section("housetau05-1m-s2", "runs/house-tau05", ("ours", "a2c_vn"), (1, 2), HOUSE_TAU05_1M,
             records="docs/results/runs/house-tau05", groups=((("ours", "a2c_vn"), (2,)),)),
 )
 
