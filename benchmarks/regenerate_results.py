@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 65 runs of 300k-1M frames, about 87 core-hours on this project's CPU machines by the run
+That is 67 runs of 300k-1M frames, about 90 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -37,8 +37,10 @@ HOUSE_TAU05 = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum"
 HOUSE_GATE = ("--envs", "VisNav-House-v0", "--gated-curriculum", "0.05", "0.05", "0.3", "--wrong-terminate-reward", "0")
 HOUSE_GATE_1M = (*HOUSE_GATE, "--frames", "1000000", *HOUSE_READINGS)
 CHECKPOINTS_1M = ("--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.05")
-HOUSE_TAU05_1M = ("--envs", "VisNav-House-v0", "--frames", "1000000", "--curriculum", "0.05", "1000000",
-                  "--wrong-terminate-reward", "0", *HOUSE_READINGS, *CHECKPOINTS_1M)
+HOUSE_TAU05_1M_ANY_WRONG = ("--envs", "VisNav-House-v0", "--frames", "1000000", "--curriculum", "0.05", "1000000",
+                            *HOUSE_READINGS, *CHECKPOINTS_1M)
+HOUSE_TAU05_1M = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-reward", "0")
+HOUSE_TAU05_1M_WRONG_COST = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-reward", "-0.02")
 HOUSE_TAU05_1M_LR_DECAY = (*HOUSE_TAU05_1M, "--hyperparams", "learning_rate_decay_frames:1e6")
 HOUSE_TAU05_1M_ENTROPY = (*HOUSE_TAU05_1M, "--hyperparams", "ent_coef:0.01")
 HOUSE_TAU05_1M_DEPTH = (*HOUSE_TAU05_1M, "--hyperparams", "aux_weights:{'depth_prediction': 0.2}")
@@ -131,6 +133,9 @@ SECTIONS = (
     # Section 23's second seeds, reported beside its first.
     Section("housetau05-1m-s2", "runs/house-tau05", ("ours", "a2c_vn"), (1, 2), HOUSE_TAU05_1M,
             records="docs/results/runs/house-tau05", groups=((("ours", "a2c_vn"), (2,)),)),
+    # The same as housetau05-1m, with a small cost for a terminate away from the goal.
+    Section("housetau05-1m-wrong002", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M_WRONG_COST,
+            records="docs/results/runs/house-tau05"),
 )
 
 
