@@ -6,6 +6,7 @@
     python benchmarks/reproduce_paper.py --report-only --archive docs/results/runs/paper   # ... and keep the runs' records
     python benchmarks/reproduce_paper.py --checkpoint-frames 100000 --checkpoint-eval 200 0.05   # ... and checkpoints
     python benchmarks/reproduce_paper.py --hyperparams learning_rate_decay_frames:1e6   # a lever, in its own run labels
+    python benchmarks/reproduce_paper.py --method-hyperparams ours "aux_weights:{'attention_reconstruction': 0.1}"
 
 Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
@@ -29,6 +30,7 @@ the runs train, on a core of their own, so that the report does not wait for the
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import multiprocessing
 import shutil
@@ -334,6 +336,53 @@ class HyperparamsAction(StoreDict):
                          f"(learning_rate_decay_frames:1e6, ent_coef:0.01); {values} gives {error!r}")
 
 
+class MethodHyperparamsAction(HyperparamsAction):
+    """``METHOD KEY:VALUE ...``, repeatable: :class:`HyperparamsAction`'s pairs for one method's runs,
+    gathered as ``{method: {key: value}}``."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        method, *pairs = values
+        if method not in runs.METHOD_TITLES or not pairs:
+            parser.error(f"{option_string} takes a method ({', '.join(runs.METHOD_TITLES)}), then KEY:VALUE pairs "
+                         f"(ours \"aux_weights:{{'attention_reconstruction': 0.1}}\"); got {' '.join(values)}")
+        by_method = dict(getattr(namespace, self.dest))
+        if method in by_method:
+            parser.error(f"{option_string} {method} is given twice: give all of its pairs once")
+        super().__call__(parser, namespace, pairs, option_string)
+        by_method[method] = getattr(namespace, self.dest)
+        setattr(namespace, self.dest, by_method)
+
+
+def method_overrides(methods: Sequence[str], every_run: Mapping[str, object],
+                     by_method: Mapping[str, Mapping[str, object]]) -> dict[str, dict[str, object]]:
+    """The ``-params`` overrides of each method's runs: ``every_run``'s, then the method's own.
+
+    :raises ValueError: naming the problem, for a method of ``by_method`` not in ``methods``, a key
+        given both for every run and for a method, ``aux_tasks`` (``methods`` choose them), or
+        ``aux_weights`` naming a task the method does not have.
+    """
+    unknown = sorted(set(by_method) - set(methods))
+    if unknown:
+        raise ValueError(f"--method-hyperparams for {unknown}, which are not among --methods {list(methods)}: "
+                         "add them to --methods or drop their overrides")
+    overrides = {}
+    for method in methods:
+        own = by_method.get(method, {})
+        twice = sorted(set(own) & set(every_run))
+        if twice:
+            raise ValueError(f"{twice} are given both by --hyperparams and by --method-hyperparams {method}: "
+                             "give each key in one place")
+        overrides[method] = {**every_run, **own}
+        if "aux_tasks" in overrides[method]:
+            raise ValueError("aux_tasks would replace the tasks of a method; --methods chooses them, and "
+                             "\"aux_weights:{'depth_prediction': 0.2}\" changes weights of each method's own")
+        try:
+            resolve_aux_tasks(method, overrides[method].get("aux_weights"))
+        except ValueError as error:
+            raise ValueError(f"aux_weights for --methods {method}: {error}") from None
+    return overrides
+
+
 def hyperparameter_label(overrides: dict) -> str:
     """The run-label suffix of ``--hyperparams`` overrides, ``-<key><value>`` each in the given order
     (``{"learning_rate_decay_frames": 1e6}``: ``-learning_rate_decay_frames1e6``); a dict value gives
@@ -384,6 +433,11 @@ def main() -> None:
                         help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
                              "learning_rate_decay_frames:1e6 ent_coef:0.01); runs are labelled "
                              "<method>...-<KEY><VALUE> each")
+    parser.add_argument("--method-hyperparams", nargs="+", action=MethodHyperparamsAction, default={},
+                        metavar="METHOD KEY:VALUE",
+                        help="hyperparameters of one method's runs, after --hyperparams' (repeat it per method), "
+                             "e.g. ours \"aux_weights:{'attention_reconstruction': 0.1}\"; labelled as "
+                             "--hyperparams are, after them")
     parser.add_argument("--eval-episodes", type=int, default=1000)
     parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
     parser.add_argument("--late-frames", type=int, default=200_000,
@@ -452,34 +506,33 @@ def main() -> None:
     if args.learning_starts:
         hyperparams["learning_starts"] = args.learning_starts
         label_suffix += f"-warm{args.learning_starts}"
-    taken = sorted(set(args.hyperparams) & set(hyperparams))
+    try:  # before any run trains, not when a later method's run starts
+        overrides = method_overrides(args.methods, args.hyperparams, args.method_hyperparams)
+    except ValueError as error:
+        parser.error(str(error))
+    taken = sorted({key for own in overrides.values() for key in own} & set(hyperparams))
     if taken:
-        parser.error(f"--hyperparams {taken} are set by --curriculum, --gated-curriculum or --learning-starts: "
-                     f"give them there")
-    if "aux_tasks" in args.hyperparams:
-        parser.error("--hyperparams aux_tasks would give every method the same tasks; --methods chooses them, "
-                     "and \"aux_weights:{'depth_prediction': 0.2}\" changes weights of each method's own")
-    for method in args.methods:  # before any run trains, not when a later method's run starts
-        try:
-            resolve_aux_tasks(method, args.hyperparams.get("aux_weights"))
-        except ValueError as error:
-            parser.error(f"--hyperparams aux_weights for --methods {method}: {error}")
-    hyperparams.update(args.hyperparams)
-    label_suffix += hyperparameter_label(args.hyperparams)
-    env_kwargs = {}
+        parser.error(f"{taken} are set by --curriculum, --gated-curriculum or --learning-starts: give them there, "
+                     "not in --hyperparams or --method-hyperparams")
+    env_kwargs, wrong_suffix = {}, ""
     if args.wrong_terminate_reward is not None:
         env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}
-        label_suffix += f"-wrong{args.wrong_terminate_reward:g}"
+        wrong_suffix = f"-wrong{args.wrong_terminate_reward:g}"
+    labels = {method: method + label_suffix + hyperparameter_label(own) + wrong_suffix
+              for method, own in overrides.items()}
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
     plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),
                                hyperparams=hyperparams, env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
                                eval_envs=args.eval_envs, train_args=("--num-threads", str(args.threads), *checkpoint_args))
              for env_id in args.envs}
+
+    def method_plan(env_id: str, method: str) -> runs.Plan:
+        return dataclasses.replace(plans[env_id], hyperparams={**plans[env_id].hyperparams, **overrides[method]})
     reader = None
     if args.read_checkpoints_alongside:
         episodes, tau = int(args.checkpoint_eval[0]), args.checkpoint_eval[1]
-        jobs = [(spec, checkpoint_env_kwargs(env_id, tau)) for env_id, plan in plans.items() for method in args.methods
-                for spec in plan.specs(method + label_suffix, env_id, method)]
+        jobs = [(spec, checkpoint_env_kwargs(env_id, tau)) for env_id in plans for method in args.methods
+                for spec in method_plan(env_id, method).specs(labels[method], env_id, method)]
         eval_seed = plans[args.envs[0]].eval_seed  # every plan's
         # spawn: a fork of a process that has started torch's threads can hang
         reader = multiprocessing.get_context("spawn").Process(
@@ -490,13 +543,12 @@ def main() -> None:
     for env_id, plan in plans.items():
         by_method = {}
         for method in args.methods:
-            label = method + label_suffix
             if args.report_only:
-                found = {r.seed: r for r in runs.find_runs(args.log_root, label, env_id)
+                found = {r.seed: r for r in runs.find_runs(args.log_root, labels[method], env_id)
                          if r.frames == plan.frames and (r.finished or (args.include_stopped and r.trained_frames))}
                 by_method[method] = [found[seed] for seed in args.seeds if seed in found]
             else:
-                by_method[method] = plan.train_or_load(label, env_id, method=method)
+                by_method[method] = method_plan(env_id, method).train_or_load(labels[method], env_id, method=method)
         generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
                                  tuple(args.success_thresholds), args.threshold_window)
         if args.checkpoint_eval:

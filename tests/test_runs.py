@@ -461,17 +461,39 @@ def test_hyperparameter_overrides_label_their_runs():
     assert reproduce_paper.hyperparameter_label(weights) == "-aux_weights_depth_prediction0.2_reconstruction0.001"
 
 
+def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
+    reproduce_paper = reproduce_paper_script()
+    own = {"ours": {"aux_weights": {"attention_reconstruction": 0.1}}, "a2c_vn": {"aux_weights": {"reconstruction": 1.0}}}
+    overrides = reproduce_paper.method_overrides(("ours", "a2c_vn", "paac"), {"ent_coef": 0.01}, own)
+    assert overrides == {"ours": {"ent_coef": 0.01, **own["ours"]}, "a2c_vn": {"ent_coef": 0.01, **own["a2c_vn"]},
+                         "paac": {"ent_coef": 0.01}}
+    assert list(overrides["ours"]) == ["ent_coef", "aux_weights"]  # the label's order
+    assert reproduce_paper.hyperparameter_label(overrides["a2c_vn"]) == "-ent_coef0.01-aux_weights_reconstruction1"
+
+
 @pytest.mark.parametrize(
     "argv,messages",
     [
         (["--learning-starts", "100", "--hyperparams", "learning_starts:5"],
-         ["--hyperparams ['learning_starts'] are set by"]),
-        (["--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"],
-         ["--hyperparams aux_tasks would give every method the same tasks"]),
+         ["['learning_starts'] are set by", "not in --hyperparams"]),
+        (["--methods", "ours", "--method-hyperparams", "ours", "learning_starts:5", "--learning-starts", "100"],
+         ["['learning_starts'] are set by"]),
+        (["--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"], ["aux_tasks would replace the tasks"]),
         # Checked for every method before the first run trains.
         (["--methods", "ours", "paac", "--hyperparams", "aux_weights:{'depth_prediction': 0.2}"],
          ["aux_weights for --methods paac: aux_weights names ['depth_prediction']"]),
+        (["--methods", "a2c_vn", "--method-hyperparams", "a2c_vn", "aux_weights:{'attention_reconstruction': 0.1}"],
+         ["aux_weights for --methods a2c_vn: aux_weights names ['attention_reconstruction']"]),
         (["--hyperparams", "ent_coef:abc"], ["--hyperparams takes KEY:VALUE pairs", "ent_coef:abc"]),
+        (["--method-hyperparams", "ours", "ent_coef:abc"], ["--method-hyperparams takes KEY:VALUE pairs"]),
+        (["--method-hyperparams", "ourz", "ent_coef:0.01"], ["--method-hyperparams takes a method", "ourz"]),
+        (["--method-hyperparams", "ours"], ["--method-hyperparams takes a method", "then KEY:VALUE pairs"]),
+        (["--method-hyperparams", "ours", "ent_coef:0.01", "--method-hyperparams", "ours", "n_steps:5"],
+         ["--method-hyperparams ours is given twice"]),
+        (["--methods", "ours", "--method-hyperparams", "a2c_vn", "ent_coef:0.01"],
+         ["--method-hyperparams for ['a2c_vn'], which are not among --methods ['ours']"]),
+        (["--methods", "ours", "--hyperparams", "ent_coef:0.01", "--method-hyperparams", "ours", "ent_coef:0.02"],
+         ["['ent_coef'] are given both by --hyperparams and by --method-hyperparams ours"]),
     ],
 )
 def test_bad_hyperparameter_overrides_are_refused_with_one_error(monkeypatch, capsys, argv, messages):
