@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 67 runs of 300k-1M frames, about 90 core-hours on this project's CPU machines by the run
+That is 69 runs of 300k-1M frames, about 93 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -44,6 +44,9 @@ HOUSE_TAU05_1M_WRONG_COST = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-rewar
 HOUSE_TAU05_1M_LR_DECAY = (*HOUSE_TAU05_1M, "--hyperparams", "learning_rate_decay_frames:1e6")
 HOUSE_TAU05_1M_ENTROPY = (*HOUSE_TAU05_1M, "--hyperparams", "ent_coef:0.01")
 HOUSE_TAU05_1M_DEPTH = (*HOUSE_TAU05_1M, "--hyperparams", "aux_weights:{'depth_prediction': 0.2}")
+HOUSE_TAU05_1M_RECONSTRUCTION = (*HOUSE_TAU05_1M,
+                                 "--method-hyperparams", "ours", "aux_weights:{'attention_reconstruction': 0.1}",
+                                 "--method-hyperparams", "a2c_vn", "aux_weights:{'reconstruction': 1.0}")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -135,6 +138,9 @@ SECTIONS = (
             records="docs/results/runs/house-tau05", groups=((("ours", "a2c_vn"), (2,)),)),
     # The same as housetau05-1m, with a small cost for a terminate away from the goal.
     Section("housetau05-1m-wrong002", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M_WRONG_COST,
+            records="docs/results/runs/house-tau05"),
+    # The same as housetau05-1m, with ten times each method's weight of reconstructing the goal's view.
+    Section("housetau05-1m-recon", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M_RECONSTRUCTION,
             records="docs/results/runs/house-tau05"),
 )
 
