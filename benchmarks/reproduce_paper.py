@@ -50,7 +50,9 @@ from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
 from sb3_aux.aux_tasks import resolve_aux_tasks
+from sb3_aux.common.torch_layers import TARGET_POOLING
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
+from sb3_aux.envs.nav_env import MIN_RESOLUTION
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS
 
 MAIN_METHODS = ("paac", "unreal", "a2c_vn", "ours")
@@ -395,6 +397,19 @@ def hyperparameter_label(overrides: dict) -> str:
     return "".join(f"-{key}{text(value)}" for key, value in overrides.items())
 
 
+def env_settings(wrong_terminate_reward: float | None, resolution: int | None) -> tuple[dict, str]:
+    """The environment keywords of every run (training and evaluation) that the flags set, and
+    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``); none by default."""
+    env_kwargs, suffix = {}, ""
+    if wrong_terminate_reward is not None:
+        env_kwargs["wrong_terminate_reward"] = wrong_terminate_reward
+        suffix += f"-wrong{wrong_terminate_reward:g}"
+    if resolution is not None:
+        env_kwargs["resolution"] = resolution
+        suffix += f"-res{resolution}"
+    return env_kwargs, suffix
+
+
 def replace_generated(document: Path, section: str, generated: str) -> None:
     """Put ``generated`` between the markers of ``section`` in ``document`` (appended with them if absent)."""
     text = document.read_text() if document.exists() else ""
@@ -426,6 +441,9 @@ def main() -> None:
     parser.add_argument("--wrong-terminate-reward", type=float,
                         help="reward of a wrong terminate in both environments (the paper's -0.1 by default; "
                              "A2C-VN's 0); runs are labelled <method>...-wrong<R>")
+    parser.add_argument("--resolution", type=int,
+                        help="image side in pixels of both environments, for training and evaluation (default 84; a "
+                             "multiple of 4, the pooling of the regression targets); runs are labelled <method>...-res<R>")
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
@@ -483,6 +501,9 @@ def main() -> None:
     if args.read_checkpoints_alongside and not (args.checkpoint_frames and args.checkpoint_eval and not args.report_only):
         parser.error("--read-checkpoints-alongside reads the checkpoints of runs being trained: give it with "
                      "--checkpoint-frames and --checkpoint-eval, without --report-only")
+    if args.resolution is not None and (args.resolution < MIN_RESOLUTION or args.resolution % TARGET_POOLING):
+        parser.error(f"--resolution must be a multiple of {TARGET_POOLING} (the pooling of the regression targets) "
+                     f"and at least {MIN_RESOLUTION} (the policy's convolutions); got {args.resolution}")
     if args.archive and args.include_stopped:
         parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
                      "drop --include-stopped")
@@ -514,11 +535,8 @@ def main() -> None:
     if taken:
         parser.error(f"{taken} are set by --curriculum, --gated-curriculum or --learning-starts: give them there, "
                      "not in --hyperparams or --method-hyperparams")
-    env_kwargs, wrong_suffix = {}, ""
-    if args.wrong_terminate_reward is not None:
-        env_kwargs = {"wrong_terminate_reward": args.wrong_terminate_reward}
-        wrong_suffix = f"-wrong{args.wrong_terminate_reward:g}"
-    labels = {method: method + label_suffix + hyperparameter_label(own) + wrong_suffix
+    env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution)
+    labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
               for method, own in overrides.items()}
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
     plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),

@@ -80,13 +80,15 @@ def room_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return write_tiny_dataset(tmp_path_factory.mktemp("aux_room") / "room.hdf5", resolution=SMALL_RESOLUTION)
 
 
-def room_env_kwargs(dataset: Path) -> dict:
+def room_env_kwargs(dataset: Path, resolution: int = SMALL_RESOLUTION) -> dict:
     """``env_kwargs`` of VisNav-Real-v0 on ``dataset``: no augmentation, silent, small images."""
-    return {"dataset_path": str(dataset), "augment": False, "verbose": 0, "resolution": SMALL_RESOLUTION}
+    return {"dataset_path": str(dataset), "augment": False, "verbose": 0, "resolution": resolution}
 
 
-def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 0, **kwargs) -> AuxA2C:
-    """An AuxA2C on the room with few envs, short rollouts and a small replay, on CPU."""
+def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 0, resolution: int = SMALL_RESOLUTION,
+                  **kwargs) -> AuxA2C:
+    """An AuxA2C on the room with few envs, short rollouts and a small replay, on CPU; the
+    room's images are resized to ``resolution`` on load."""
     options = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4)
     options.update(kwargs)
     return AuxA2C(
@@ -94,7 +96,7 @@ def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 
         "VisNav-Real-v0",
         aux_tasks=aux_tasks,
         n_envs=n_envs,
-        env_kwargs=room_env_kwargs(dataset),
+        env_kwargs=room_env_kwargs(dataset, resolution),
         seed=seed,
         device="cpu",
         **options,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch as th
-from aux_helpers import room_dataset, small_learner  # noqa: F401  (room_dataset is a fixture)
+from aux_helpers import SMALL_RESOLUTION, room_dataset, small_learner  # noqa: F401  (room_dataset is a fixture)
 
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS, AUX_TASK_REGISTRY, DataSource, resolve_aux_tasks
 from sb3_aux.aux_tasks.attention_reconstruction import attention_loss_terms, combine_attended
@@ -133,6 +133,20 @@ def test_gradient_reaches_shared_first_conv(trained_learner, name: str) -> None:
     assert loss.dim() == 0 and th.isfinite(loss)
     loss.backward()
     assert first_conv.grad is not None and first_conv.grad.abs().sum() > 0
+
+
+@pytest.mark.parametrize("resolution", [SMALL_RESOLUTION, 128])
+def test_reconstructed_images_are_the_observation_pooled_4x4(room_dataset, resolution: int) -> None:  # noqa: F811
+    """21x21 at 84 px, and scaled with any other image size: a fixed 21 fails from 128 px on,
+    where the first conv's 31x31 map is larger than the target."""
+    learner = small_learner(room_dataset, "ours", resolution=resolution)
+    learner.learn(20)
+    batch = learner._rollout_batch()
+    conv = batch.features.conv
+    for name, features in (("attention_reconstruction", conv.image_conv), ("reconstruction", conv.joint_conv)):
+        task = learner.aux_tasks[name]
+        assert task.decoder(features).shape[-2:] == (resolution // 4, resolution // 4)
+        assert th.isfinite(task.loss(batch, learner.policy).loss)
 
 
 def test_value_replay_bootstrap_masked_after_episode_end(trained_learner) -> None:

@@ -452,6 +452,23 @@ def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, ca
     assert "--read-checkpoints-alongside reads the checkpoints of runs being trained" in capsys.readouterr().err
 
 
+def test_environment_flags_set_every_run_s_env_kwargs_and_label():
+    reproduce_paper = reproduce_paper_script()
+    assert reproduce_paper.env_settings(None, None) == ({}, "")
+    assert reproduce_paper.env_settings(0.0, 128) == ({"wrong_terminate_reward": 0.0, "resolution": 128}, "-wrong0-res128")
+    assert reproduce_paper.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
+
+
+@pytest.mark.parametrize("resolution", ["90", "32"])
+def test_a_resolution_the_policy_or_the_targets_cannot_take_is_refused(monkeypatch, capsys, resolution):
+    reproduce_paper = reproduce_paper_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--resolution", resolution])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert f"--resolution must be a multiple of 4 (the pooling of the regression targets) and at least 36 " \
+           f"(the policy's convolutions); got {resolution}" in capsys.readouterr().err
+
+
 def test_hyperparameter_overrides_label_their_runs():
     reproduce_paper = reproduce_paper_script()
     label = reproduce_paper.hyperparameter_label({"learning_rate_decay_frames": 1e6, "ent_coef": 0.01, "n_steps": 5})

@@ -8,7 +8,7 @@ import torch as th
 from torch import nn
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
-from sb3_aux.common.torch_layers import ConvDecoder, pooled_image
+from sb3_aux.common.torch_layers import ConvDecoder, pooled_image, pooled_side
 
 if TYPE_CHECKING:
     from sb3_aux.aux_a2c.policies import NavPolicy
@@ -56,20 +56,21 @@ class AttentionReconstruction(AuxTask):
     ``MSE(Phi -> goal) + MSE(phi_g -> goal) + lambda_m * mean|psi_g|``.
 
     :param lambda_m: weight of the mask's L1 penalty (the paper gives no value)
-    :param size: side of the reconstructed goal (the target is the goal area-pooled to it;
-        21 = 84 px pooled 4x4)
+    :param size: side of the reconstructed goal (the target is the goal area-pooled to it); by
+        default the goal's side pooled 4x4 (21 at 84 px)
     :param hidden_channels: channels of the decoder's intermediate maps
     """
 
     data_source = DataSource.ROLLOUT
 
-    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, size: int = 21, hidden_channels: int = 8):
+    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, size: int | None = None, hidden_channels: int = 8):
         super().__init__(context)
         self.lambda_m = lambda_m
-        self.size = size
+        goal_shape = context.observation_shapes(self.data_source)["goal"]
+        self.size = pooled_side(goal_shape, size)
         channels, side, _ = context.feature_shapes.image_conv
         self.mask_generator = nn.Sequential(nn.Conv2d(channels, 1, kernel_size=3, padding=1), nn.Sigmoid())
-        self.decoder = ConvDecoder(channels, side, context.observation_shapes(self.data_source)["goal"][0], size, hidden_channels)
+        self.decoder = ConvDecoder(channels, side, goal_shape[0], self.size, hidden_channels)
 
     def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:
         phi_obs, phi_goal = batch.features.conv.image_conv, batch.features.conv.goal_conv

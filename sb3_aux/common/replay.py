@@ -18,6 +18,8 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.preprocessing import is_image_space
 
+from sb3_aux.common.torch_layers import TARGET_POOLING
+
 
 class ReplaySequences(NamedTuple):
     """n_seq sequences of seq_len consecutive rows, batch-first, in storage dtypes."""
@@ -53,7 +55,7 @@ class SequenceReplayBuffer:
     ):
         self.capacity = capacity
         self.n_envs = n_envs
-        self.pooled_keys = {"depth": 4} if pooled_keys is None else dict(pooled_keys)
+        self.pooled_keys = {"depth": TARGET_POOLING} if pooled_keys is None else dict(pooled_keys)
         self.observations = {
             key: np.zeros((capacity, n_envs, *shape), dtype=dtype)
             for key, (shape, dtype) in self._storage_layout(observation_space).items()

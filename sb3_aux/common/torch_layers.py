@@ -7,6 +7,10 @@ from torch import nn
 from torch.nn import functional as F
 
 
+TARGET_POOLING = 4
+"""Area pooling of the image-sized regression targets (84 px -> 21x21): cheap heads, same detail as the convs'."""
+
+
 def conv_output_shape(module: nn.Module, input_shape: tuple[int, ...]) -> tuple[int, ...]:
     """Shape (without batch) of ``module``'s output for one input of ``input_shape``.
 
@@ -73,6 +77,11 @@ def n_step_returns(rewards: th.Tensor, dones: th.Tensor, bootstrap: th.Tensor, g
         running = rewards[:, t] + gamma * continues[:, t] * running
         returns.append(running)
     return th.stack(returns[::-1], dim=1)
+
+
+def pooled_side(image_shape: tuple[int, ...], size: int | None) -> int:
+    """``size``, or by default the side of a (C, H, W) image pooled by :data:`TARGET_POOLING`."""
+    return image_shape[-1] // TARGET_POOLING if size is None else size
 
 
 def pooled_image(image: th.Tensor, size: int) -> th.Tensor:
