@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 69 runs of 300k-1M frames, about 93 core-hours on this project's CPU machines by the run
+That is 70 runs of 300k-1M frames, about 94.5 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -36,17 +36,20 @@ HOUSE_TAU05 = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum"
                "--wrong-terminate-reward", "0", *HOUSE_READINGS)
 HOUSE_GATE = ("--envs", "VisNav-House-v0", "--gated-curriculum", "0.05", "0.05", "0.3", "--wrong-terminate-reward", "0")
 HOUSE_GATE_1M = (*HOUSE_GATE, "--frames", "1000000", *HOUSE_READINGS)
-CHECKPOINTS_1M = ("--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.05")
+CHECKPOINTS = ("--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.05")
 HOUSE_TAU05_1M_ANY_WRONG = ("--envs", "VisNav-House-v0", "--frames", "1000000", "--curriculum", "0.05", "1000000",
-                            *HOUSE_READINGS, *CHECKPOINTS_1M)
+                            *HOUSE_READINGS, *CHECKPOINTS)
 HOUSE_TAU05_1M = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-reward", "0")
 HOUSE_TAU05_1M_WRONG_COST = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-reward", "-0.02")
 HOUSE_TAU05_1M_LR_DECAY = (*HOUSE_TAU05_1M, "--hyperparams", "learning_rate_decay_frames:1e6")
 HOUSE_TAU05_1M_ENTROPY = (*HOUSE_TAU05_1M, "--hyperparams", "ent_coef:0.01")
 HOUSE_TAU05_1M_DEPTH = (*HOUSE_TAU05_1M, "--hyperparams", "aux_weights:{'depth_prediction': 0.2}")
-HOUSE_TAU05_1M_RECONSTRUCTION = (*HOUSE_TAU05_1M,
-                                 "--method-hyperparams", "ours", "aux_weights:{'attention_reconstruction': 0.1}",
+HOUSE_TAU05_1M_OURS_RECONSTRUCTION = (*HOUSE_TAU05_1M,
+                                      "--method-hyperparams", "ours", "aux_weights:{'attention_reconstruction': 0.1}")
+HOUSE_TAU05_1M_RECONSTRUCTION = (*HOUSE_TAU05_1M_OURS_RECONSTRUCTION,
                                  "--method-hyperparams", "a2c_vn", "aux_weights:{'reconstruction': 1.0}")
+HOUSE_TAU05_300K_128PX = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum", "0.05", "300000",
+                          *HOUSE_READINGS, *CHECKPOINTS, "--wrong-terminate-reward", "0", "--resolution", "128")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -100,23 +103,23 @@ SECTIONS = (
              "--checkpoint-eval", "200", "0.05"),
             records="docs/results/runs/house-ckpt"),
     # Before section 16: its block reports these seed-2 runs, which replaced its own (made without checkpoints).
-    Section("housegate1m-ckpt", "runs/house", ("unreal", "a2c_vn"), (2,), (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
+    Section("housegate1m-ckpt", "runs/house", ("unreal", "a2c_vn"), (2,), (*HOUSE_GATE_1M, *CHECKPOINTS),
             records="docs/results/runs/house"),
     Section("housegate1m", "runs/house", ("ours", "unreal", "a2c_vn"), (1, 2), HOUSE_GATE_1M,
             records="docs/results/runs/house"),
     # After the leak fix (section 18): a log root of their own, apart from the earlier runs of the same settings.
-    Section("housegate1m-fix", "runs/house-fix", ("ours", "paac"), (2,), (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
+    Section("housegate1m-fix", "runs/house-fix", ("ours", "paac"), (2,), (*HOUSE_GATE_1M, *CHECKPOINTS),
             records="docs/results/runs/house-fix"),
     Section("housegate1m-fix2", "runs/house-fix", ("ours", "paac", "ours_no_att"), (1, 2),
-            (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
+            (*HOUSE_GATE_1M, *CHECKPOINTS),
             records="docs/results/runs/house-fix",
             groups=((("ours", "paac"), (2,)), (("paac",), (1,)), (("ours_no_att",), (2,)))),
     # After the normals fix (section 19): new samples of the renders, so a log root of their own again.
-    Section("housegate1m-fix3", "runs/house2", ("ours_no_att_dyn",), (1, 2), (*HOUSE_GATE_1M, *CHECKPOINTS_1M),
+    Section("housegate1m-fix3", "runs/house2", ("ours_no_att_dyn",), (1, 2), (*HOUSE_GATE_1M, *CHECKPOINTS),
             records="docs/results/runs/house-fix2"),
     # Reports section 21's runs beside its own.
     Section("housegate1m-fix4", "runs/house2", ("ours_no_att", "ours_no_att_dyn"), (1, 2),
-            (*HOUSE_GATE_1M, *CHECKPOINTS_1M), records="docs/results/runs/house-fix2",
+            (*HOUSE_GATE_1M, *CHECKPOINTS), records="docs/results/runs/house-fix2",
             groups=((("ours_no_att",), (1, 2)),)),
     # Tau held at 0.05 for the whole run, so that the training SR is at one difficulty throughout.
     Section("housetau05-1m", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M,
@@ -141,6 +144,9 @@ SECTIONS = (
             records="docs/results/runs/house-tau05"),
     # The same as housetau05-1m, with ten times each method's weight of reconstructing the goal's view.
     Section("housetau05-1m-recon", "runs/house-tau05", ("ours", "a2c_vn"), (1,), HOUSE_TAU05_1M_RECONSTRUCTION,
+            records="docs/results/runs/house-tau05"),
+    # 128x128 images instead of 84x84, for the first 300k frames of housetau05-1m.
+    Section("housetau05-300k-res128", "runs/house-tau05", ("ours",), (1,), HOUSE_TAU05_300K_128PX,
             records="docs/results/runs/house-tau05"),
 )
 
