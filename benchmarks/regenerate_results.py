@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 70 runs of 300k-1M frames, about 94.5 core-hours on this project's CPU machines by the run
+That is 71 runs of 300k-1M frames, about 96.5 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -148,6 +148,9 @@ SECTIONS = (
     # 128x128 images instead of 84x84, for the first 300k frames of housetau05-1m.
     Section("housetau05-300k-res128", "runs/house-tau05", ("ours",), (1,), HOUSE_TAU05_300K_128PX,
             records="docs/results/runs/house-tau05"),
+    # Ours' second seed of housetau05-1m-recon, beside its first (A2C-VN's first fell below its baseline).
+    Section("housetau05-1m-recon-s2", "runs/house-tau05", ("ours",), (1, 2), HOUSE_TAU05_1M_OURS_RECONSTRUCTION,
+            records="docs/results/runs/house-tau05", groups=((("ours",), (2,)),)),
 )
 
 
