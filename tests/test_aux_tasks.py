@@ -149,6 +149,23 @@ def test_reconstructed_images_are_the_observation_pooled_4x4(room_dataset, resol
         assert th.isfinite(task.loss(batch, learner.policy).loss)
 
 
+@pytest.mark.parametrize(
+    "aux_tasks,message",
+    [
+        ({"attention_reconstruction": {"size": 21}},
+         "aux task 'attention_reconstruction': size=21 is below the 31x31 conv map the target is decoded from; "
+         "give a size >= 31, or leave size out for the image pooled 4x4 (32x32)"),
+        ({"reward_prediction": {"rewarding_fraction": 1.5}},
+         "aux task 'reward_prediction': rewarding_fraction must lie in [0, 1], got 1.5"),
+    ],
+)
+def test_options_a_task_cannot_take_fail_with_the_task_named(room_dataset, aux_tasks, message: str) -> None:  # noqa: F811
+    """Checked when the task is built, against the policy's feature shapes (128 px: a 31x31 first conv map)."""
+    with pytest.raises(ValueError) as error:
+        small_learner(room_dataset, aux_tasks, resolution=128)
+    assert message in str(error.value)
+
+
 def test_value_replay_bootstrap_masked_after_episode_end(trained_learner) -> None:
     learner = trained_learner
     length = learner.replay_sequence_length

@@ -67,8 +67,8 @@ class AttentionReconstruction(AuxTask):
         super().__init__(context)
         self.lambda_m = lambda_m
         goal_shape = context.observation_shapes(self.data_source)["goal"]
-        self.size = pooled_side(goal_shape, size)
         channels, side, _ = context.feature_shapes.image_conv
+        self.size = pooled_side(goal_shape, size, side)
         self.mask_generator = nn.Sequential(nn.Conv2d(channels, 1, kernel_size=3, padding=1), nn.Sigmoid())
         self.decoder = ConvDecoder(channels, side, goal_shape[0], self.size, hidden_channels)
 

@@ -222,10 +222,14 @@ def resolve_aux_tasks(
 
 
 def build_aux_tasks(config: AuxTaskConfig, context: AuxTaskContext) -> nn.ModuleDict:
-    """Instantiate every task of a resolved config (weights stay in the config)."""
-    return nn.ModuleDict(
-        {
-            name: AUX_TASK_REGISTRY[name](context, **{key: value for key, value in options.items() if key != "weight"})
-            for name, options in config.items()
-        }
-    )
+    """Instantiate every task of a resolved config (weights stay in the config).
+
+    :raises ValueError: a task refuses its options for these observations; the message names the task.
+    """
+    tasks = nn.ModuleDict()
+    for name, options in config.items():
+        try:
+            tasks[name] = AUX_TASK_REGISTRY[name](context, **{key: value for key, value in options.items() if key != "weight"})
+        except ValueError as error:
+            raise ValueError(f"aux task {name!r}: {error}") from error
+    return tasks

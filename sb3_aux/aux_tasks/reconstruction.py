@@ -29,8 +29,8 @@ class Reconstruction(AuxTask):
     def __init__(self, context: AuxTaskContext, size: int | None = None, hidden_channels: int = 16):
         super().__init__(context)
         shapes = context.observation_shapes(self.data_source)
-        self.size = pooled_side(shapes["image"], size)
         channels, side, _ = context.feature_shapes.joint_conv
+        self.size = pooled_side(shapes["image"], size, side)
         self.target_channels = [shapes[key][0] for key in RECONSTRUCTED_KEYS]
         self.decoder = ConvDecoder(channels, side, sum(self.target_channels), self.size, hidden_channels)
 

@@ -46,7 +46,7 @@ class RewardPrediction(AuxTask):
     def __init__(self, context: AuxTaskContext, n_frames: int = 3, rewarding_fraction: float = 0.5, hidden_dim: int = 128):
         super().__init__(context)
         if not 0.0 <= rewarding_fraction <= 1.0:
-            raise ValueError(f"reward_prediction: rewarding_fraction must lie in [0, 1], got {rewarding_fraction}")
+            raise ValueError(f"rewarding_fraction must lie in [0, 1], got {rewarding_fraction}")
         self.n_frames = n_frames
         self.rewarding_fraction = rewarding_fraction
         in_features = n_frames * math.prod(context.feature_shapes.joint_conv)

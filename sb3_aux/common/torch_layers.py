@@ -79,9 +79,21 @@ def n_step_returns(rewards: th.Tensor, dones: th.Tensor, bootstrap: th.Tensor, g
     return th.stack(returns[::-1], dim=1)
 
 
-def pooled_side(image_shape: tuple[int, ...], size: int | None) -> int:
-    """``size``, or by default the side of a (C, H, W) image pooled by :data:`TARGET_POOLING`."""
-    return image_shape[-1] // TARGET_POOLING if size is None else size
+def pooled_side(image_shape: tuple[int, ...], size: int | None, map_side: int) -> int:
+    """``size``, or by default the side of a (C, H, W) image pooled by :data:`TARGET_POOLING`: the
+    side of a target that a :class:`ConvDecoder` reaches from a ``map_side`` x ``map_side`` conv map.
+
+    :raises ValueError: ``size`` is below ``map_side`` (the decoder only grows a map); the default
+        is not, below NavPolicy's first conv (stride 4, no padding).
+    """
+    default = image_shape[-1] // TARGET_POOLING
+    if size is not None and size < map_side:
+        raise ValueError(
+            f"size={size} is below the {map_side}x{map_side} conv map the target is decoded from; "
+            f"give a size >= {map_side}, or leave size out for the image pooled "
+            f"{TARGET_POOLING}x{TARGET_POOLING} ({default}x{default})"
+        )
+    return default if size is None else size
 
 
 def pooled_image(image: th.Tensor, size: int) -> th.Tensor:
