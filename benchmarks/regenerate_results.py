@@ -37,8 +37,15 @@ HOUSE_TAU05 = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum"
 HOUSE_GATE = ("--envs", "VisNav-House-v0", "--gated-curriculum", "0.05", "0.05", "0.3", "--wrong-terminate-reward", "0")
 HOUSE_GATE_1M = (*HOUSE_GATE, "--frames", "1000000", *HOUSE_READINGS)
 CHECKPOINTS = ("--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.05")
-HOUSE_TAU05_1M_ANY_WRONG = ("--envs", "VisNav-House-v0", "--frames", "1000000", "--curriculum", "0.05", "1000000",
-                            *HOUSE_READINGS, *CHECKPOINTS)
+
+
+def house_tau05_throughout(frames: int) -> tuple[str, ...]:
+    """VisNav-House-v0 with tau held at 0.05 for all ``frames``, with the house readings and checkpoints."""
+    return ("--envs", "VisNav-House-v0", "--frames", str(frames), "--curriculum", "0.05", str(frames),
+            *HOUSE_READINGS, *CHECKPOINTS)
+
+
+HOUSE_TAU05_1M_ANY_WRONG = house_tau05_throughout(1_000_000)
 HOUSE_TAU05_1M = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-reward", "0")
 HOUSE_TAU05_1M_WRONG_COST = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-reward", "-0.02")
 HOUSE_TAU05_1M_LR_DECAY = (*HOUSE_TAU05_1M, "--hyperparams", "learning_rate_decay_frames:1e6")
@@ -48,8 +55,7 @@ HOUSE_TAU05_1M_OURS_RECONSTRUCTION = (*HOUSE_TAU05_1M,
                                       "--method-hyperparams", "ours", "aux_weights:{'attention_reconstruction': 0.1}")
 HOUSE_TAU05_1M_RECONSTRUCTION = (*HOUSE_TAU05_1M_OURS_RECONSTRUCTION,
                                  "--method-hyperparams", "a2c_vn", "aux_weights:{'reconstruction': 1.0}")
-HOUSE_TAU05_300K_128PX = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum", "0.05", "300000",
-                          *HOUSE_READINGS, *CHECKPOINTS, "--wrong-terminate-reward", "0", "--resolution", "128")
+HOUSE_TAU05_300K_128PX = (*house_tau05_throughout(300_000), "--wrong-terminate-reward", "0", "--resolution", "128")
 
 
 @dataclasses.dataclass(frozen=True)
