@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 71 runs of 300k-1M frames, about 96.5 core-hours on this project's CPU machines by the run
+That is 73 runs of 300k-1M frames, about 100.5 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -51,8 +51,14 @@ HOUSE_TAU05_1M_WRONG_COST = (*HOUSE_TAU05_1M_ANY_WRONG, "--wrong-terminate-rewar
 HOUSE_TAU05_1M_LR_DECAY = (*HOUSE_TAU05_1M, "--hyperparams", "learning_rate_decay_frames:1e6")
 HOUSE_TAU05_1M_ENTROPY = (*HOUSE_TAU05_1M, "--hyperparams", "ent_coef:0.01")
 HOUSE_TAU05_1M_DEPTH = (*HOUSE_TAU05_1M, "--hyperparams", "aux_weights:{'depth_prediction': 0.2}")
-HOUSE_TAU05_1M_OURS_RECONSTRUCTION = (*HOUSE_TAU05_1M,
-                                      "--method-hyperparams", "ours", "aux_weights:{'attention_reconstruction': 0.1}")
+
+
+def ours_attention_reconstruction(weight: str) -> tuple[str, ...]:
+    """HOUSE_TAU05_1M with Ours' ``attention_reconstruction`` weight (Table 1: 0.01) at ``weight``."""
+    return (*HOUSE_TAU05_1M, "--method-hyperparams", "ours", f"aux_weights:{{'attention_reconstruction': {weight}}}")
+
+
+HOUSE_TAU05_1M_OURS_RECONSTRUCTION = ours_attention_reconstruction("0.1")
 HOUSE_TAU05_1M_RECONSTRUCTION = (*HOUSE_TAU05_1M_OURS_RECONSTRUCTION,
                                  "--method-hyperparams", "a2c_vn", "aux_weights:{'reconstruction': 1.0}")
 HOUSE_TAU05_300K_128PX = (*house_tau05_throughout(300_000), "--wrong-terminate-reward", "0", "--resolution", "128")
@@ -157,6 +163,12 @@ SECTIONS = (
     # Ours' second seed of housetau05-1m-recon, beside its first (A2C-VN's first fell below its baseline).
     Section("housetau05-1m-recon-s2", "runs/house-tau05", ("ours",), (1, 2), HOUSE_TAU05_1M_OURS_RECONSTRUCTION,
             records="docs/results/runs/house-tau05", groups=((("ours",), (2,)),)),
+    # Thirty times Ours' attention-reconstruction weight, seed 1: the dose response of housetau05-1m-recon's lever.
+    Section("housetau05-1m-recon03", "runs/house-tau05", ("ours",), (1,), ours_attention_reconstruction("0.3"),
+            records="docs/results/runs/house-tau05"),
+    # Ours' seed 1 under the gate after the normals fix, reported beside both ablations' runs of sections 21-22.
+    Section("housegate1m-fix5", "runs/house2", ("ours", "ours_no_att", "ours_no_att_dyn"), (1, 2),
+            (*HOUSE_GATE_1M, *CHECKPOINTS), records="docs/results/runs/house-fix2", groups=((("ours",), (1,)),)),
 )
 
 
