@@ -64,6 +64,19 @@ def test_the_archived_sections_regenerate_from_their_records_as_committed(regene
         assert (tmp_path / "results" / name).read_bytes() == (RESULTS.parent / "results" / name).read_bytes(), name
 
 
+def test_an_archived_block_draws_an_ablations_figure_only_beside_an_ablation(regenerate_results):
+    """Ours is in both figures' groups; alone (or with main methods only) it would make an
+    "ablations" figure that repeats the main one."""
+    archived = {section.name for section in regenerate_results.SECTIONS if section.records}
+    checked = 0
+    for section, block in blocks(RESULTS.read_text()).items():
+        if section in archived:
+            runs_line = next(line for line in block.splitlines() if line.startswith("Runs: "))
+            assert ("ablations](" in block) == ("w/o" in runs_line), section
+            checked += 1
+    assert checked == len(archived)
+
+
 def test_records_that_do_not_exist_are_named(tmp_path):
     done = subprocess.run([sys.executable, str(SCRIPT), "--from-records", "--sections", "house", "housegate",
                            "--results", str(tmp_path / "RESULTS.md")], capture_output=True, text=True)
