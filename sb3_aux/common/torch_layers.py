@@ -83,8 +83,9 @@ def pooled_side(image_shape: tuple[int, ...], size: int | None, map_side: int) -
     """``size``, or by default the side of a (C, H, W) image pooled by :data:`TARGET_POOLING`: the
     side of a target that a :class:`ConvDecoder` reaches from a ``map_side`` x ``map_side`` conv map.
 
-    :raises ValueError: ``size`` is below ``map_side`` (the decoder only grows a map); the default
-        is not, below NavPolicy's first conv (stride 4, no padding).
+    :raises ValueError: ``size`` is below ``map_side`` (the decoder only grows a map). The default
+        never is with NavPolicy's convs: the first (stride 4, no padding) already maps a side S
+        to S // 4 - 1.
     """
     default = image_shape[-1] // TARGET_POOLING
     if size is not None and size < map_side:
