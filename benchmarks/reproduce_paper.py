@@ -248,11 +248,11 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
                                    for m, g in trained.items()), ""]
     drawn: set[str] = set()
     for name, group in (("main", MAIN_METHODS), ("ablations", ABLATIONS)):
-        methods = {m for m in group if m in trained}
-        if methods <= drawn:  # nothing new: Ours alone would make an "ablations" figure without an ablation
+        methods = [m for m in group if m in trained]
+        if drawn.issuperset(methods):  # nothing new: Ours alone would make an "ablations" figure without an ablation
             continue
-        drawn |= methods
-        chosen = {runs.METHOD_TITLES[m]: runs.aggregate_runs(trained[m], plan.window) for m in group if m in trained}
+        drawn.update(methods)
+        chosen = {runs.METHOD_TITLES[m]: runs.aggregate_runs(trained[m], plan.window) for m in methods}
         figure = runs.plot_learning_curves(chosen, title=f"{env_id}, {section}: {name} (mean and min-max over seeds)")
         path = figures / f"{section}-{env_id}-{name}.png"
         figure.savefig(path, dpi=100)
