@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 
 import numpy as np
 import pytest
@@ -85,8 +86,26 @@ def test_learning_starts_fills_the_replay_before_the_first_update(room_dataset) 
     model.learn(10, reset_num_timesteps=False)
     assert model._n_updates == 1
     assert not all(th.equal(value, _parameters(model)[key]) for key, value in initial.items())
-    with pytest.raises(ValueError, match="learning_starts must be >= 0 frames"):
+    with pytest.raises(ValueError, match="learning_starts must be a number >= 0, got -1"):
         small_learner(room_dataset, "paac", learning_starts=-1)
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"replay_buffer_size": 0}, "replay_buffer_size must be a whole number >= 1, got 0"),
+    ({"replay_batch_size": -1}, "replay_batch_size must be a whole number >= 1, got -1"),
+    ({"replay_depth_pooling": 0}, "replay_depth_pooling must be a whole number >= 1, got 0"),
+    ({"n_steps": 0}, "n_steps must be a whole number >= 1, got 0"),
+    ({"replay_sequence_length": 1}, "replay_sequence_length must be a whole number >= 2, got 1"),
+    ({"replay_buffer_size": 2e3}, "replay_buffer_size must be a whole number >= 1, got 2000.0"),
+    ({"replay_sequence_length": 60}, "replay_sequence_length=60 needs 61 rows per replay sequence, more than the "
+     "replay_buffer_size=60 rows kept per environment; give a replay_buffer_size > 60"),
+    ({"learning_rate_decay_frames": 0}, "learning_rate_decay_frames must be > 0 frames, or None for no decay, got 0"),
+])
+def test_option_values_that_cannot_train_are_refused_by_name(room_dataset, options, message) -> None:  # noqa: F811
+    # Left through, these fail deep in the first update, or (the sequence longer than the replay,
+    # the negative or zero decay) train without the replay tasks or at another learning rate.
+    with pytest.raises(ValueError, match=re.escape(message)):
+        small_learner(room_dataset, "ours", **options)
 
 
 def test_paac_has_no_replay_and_trains(room_dataset) -> None:  # noqa: F811

@@ -156,7 +156,20 @@ def test_reconstructed_images_are_the_observation_pooled_4x4(room_dataset, resol
          "aux task 'attention_reconstruction': size=21 is below the 31x31 conv map the target is decoded from; "
          "give a size >= 31, or leave size out for the image pooled 4x4 (32x32)"),
         ({"reward_prediction": {"rewarding_fraction": 1.5}},
-         "aux task 'reward_prediction': rewarding_fraction must lie in [0, 1], got 1.5"),
+         "aux task 'reward_prediction': rewarding_fraction must be a number in [0, 1], got 1.5"),
+        ({"reward_prediction": {"n_frames": 0}}, "aux task 'reward_prediction': n_frames must be a whole number >= 1, got 0"),
+        ({"pixel_control": {"cell_size": 14}},
+         "aux task 'pixel_control': crop=2 and cell_size=14 give a 8x8 grid of cells on the 128x128 image, smaller "
+         "than the 9x9 map its Q values are decoded from; give a cell_size <= 13 or a smaller crop"),
+        ({"pixel_control": {"crop": -1}}, "aux task 'pixel_control': crop must be a whole number >= 0, got -1"),
+        ({"pixel_control": {"gamma": 1.5}}, "aux task 'pixel_control': gamma must be a number in [0, 1], got 1.5"),
+        ({"value_replay": {"gamma": float("nan")}}, "aux task 'value_replay': gamma must be a number in [0, 1], got nan"),
+        ({"dynamics": {"hidden_dim": 2.5}}, "aux task 'dynamics': hidden_dim must be a whole number >= 1, got 2.5"),
+        ({"dynamics": {"inverse_weight": -0.5}}, "aux task 'dynamics': inverse_weight must be a number >= 0, got -0.5"),
+        ({"attention_reconstruction": {"lambda_m": -0.01}},
+         "aux task 'attention_reconstruction': lambda_m must be a number >= 0, got -0.01"),
+        ({"depth_prediction": {"hidden_channels": 0}},
+         "aux task 'depth_prediction': hidden_channels must be a whole number >= 1, got 0"),
     ],
 )
 def test_options_a_task_cannot_take_fail_with_the_task_named(room_dataset, aux_tasks, message: str) -> None:  # noqa: F811

@@ -28,6 +28,7 @@ from sb3_aux.aux_tasks.base import (
     build_aux_tasks,
     resolve_aux_tasks,
 )
+from sb3_aux.common.checks import check_count, check_number
 from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
 
 SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
@@ -49,6 +50,40 @@ def paper_training_frames(env: VecEnv) -> int:
             "pass total_timesteps to learn()"
         )
     return PAPER_TRAINING_FRAMES[env_id]
+
+
+def _check_options(
+    n_steps: int,
+    learning_rate_decay_frames: float | None,
+    replay_buffer_size: int,
+    replay_batch_size: int,
+    replay_sequence_length: int,
+    replay_depth_pooling: int,
+    learning_starts: int,
+) -> None:
+    """Refuse option values that would fail deep inside training, or train something else
+    without a word (a negative decay frame count raises the learning rate; a replay sequence
+    longer than the replay is never sampled, so the replay tasks never train).
+
+    :raises ValueError: naming the option, the value and what to give instead
+    """
+    counts = {"n_steps": n_steps, "replay_buffer_size": replay_buffer_size, "replay_batch_size": replay_batch_size,
+              "replay_depth_pooling": replay_depth_pooling}
+    for name, value in counts.items():
+        check_count(name, value)
+    # Pixel control and dynamics learn from a change between two steps of one episode.
+    check_count("replay_sequence_length", replay_sequence_length, minimum=2)
+    if replay_sequence_length >= replay_buffer_size:
+        raise ValueError(
+            f"replay_sequence_length={replay_sequence_length} needs {replay_sequence_length + 1} rows per replay "
+            f"sequence, more than the replay_buffer_size={replay_buffer_size} rows kept per environment; give a "
+            f"replay_buffer_size > {replay_sequence_length} or a shorter replay_sequence_length"
+        )
+    if learning_rate_decay_frames is not None and not learning_rate_decay_frames > 0:
+        raise ValueError(
+            f"learning_rate_decay_frames must be > 0 frames, or None for no decay, got {learning_rate_decay_frames!r}"
+        )
+    check_number("learning_starts", learning_starts, 0)
 
 
 class AuxA2C(A2C):
@@ -79,7 +114,7 @@ class AuxA2C(A2C):
         with one weight changed: ``aux_tasks="ours", aux_weights={"depth_prediction": 0.2}``
     :param replay_buffer_size: replay rows kept per environment
     :param replay_batch_size: replay sequences per update (shared batch, and own-sampled batches)
-    :param replay_sequence_length: steps L of a shared replay sequence (it holds L + 1 rows)
+    :param replay_sequence_length: steps L >= 2 of a shared replay sequence (it holds L + 1 rows)
     :param replay_depth_pooling: average-pooling factor of the depth kept in the replay
     :param learning_starts: frames collected before the first update (SB3's name for it): the
         initial policy fills the replay first. A2C-VN waits for a full replay, 2000 x 16 = 32,000
@@ -123,6 +158,8 @@ class AuxA2C(A2C):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
+        _check_options(n_steps, learning_rate_decay_frames, replay_buffer_size, replay_batch_size,
+                       replay_sequence_length, replay_depth_pooling, learning_starts)
         if isinstance(env, str):
             env = make_vec_env(env, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_env_cls)
         super().__init__(
@@ -150,8 +187,6 @@ class AuxA2C(A2C):
         self.replay_batch_size = replay_batch_size
         self.replay_sequence_length = replay_sequence_length
         self.replay_depth_pooling = replay_depth_pooling
-        if learning_starts < 0:
-            raise ValueError(f"learning_starts must be >= 0 frames, got {learning_starts}")
         self.learning_starts = learning_starts
         self._last_lstm_states: RNNStates | None = None
         self.replay_buffer: SequenceReplayBuffer | None = None
@@ -229,7 +264,7 @@ class AuxA2C(A2C):
     def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
         """SB3's schedule, times the linear decay over ``learning_rate_decay_frames`` frames."""
         learning_rate = self.lr_schedule(self._current_progress_remaining)
-        if self.learning_rate_decay_frames:
+        if self.learning_rate_decay_frames is not None:
             learning_rate *= max(0.0, 1.0 - self.num_timesteps / self.learning_rate_decay_frames)
         self.logger.record("train/learning_rate", learning_rate)
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:

@@ -8,6 +8,7 @@ import torch as th
 from torch import nn
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
+from sb3_aux.common.checks import check_number
 from sb3_aux.common.torch_layers import ConvDecoder, pooled_image, pooled_side
 
 if TYPE_CHECKING:
@@ -65,6 +66,7 @@ class AttentionReconstruction(AuxTask):
 
     def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, size: int | None = None, hidden_channels: int = 8):
         super().__init__(context)
+        check_number("lambda_m", lambda_m, 0)
         self.lambda_m = lambda_m
         goal_shape = context.observation_shapes(self.data_source)["goal"]
         channels, side, _ = context.feature_shapes.image_conv

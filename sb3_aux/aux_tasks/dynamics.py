@@ -10,6 +10,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
+from sb3_aux.common.checks import check_count, check_number
 from sb3_aux.common.torch_layers import conv_output_shape
 
 if TYPE_CHECKING:
@@ -45,6 +46,10 @@ class Dynamics(AuxTask):
         hidden_dim: int = 256,
     ):
         super().__init__(context)
+        check_number("forward_weight", forward_weight, 0)
+        check_number("inverse_weight", inverse_weight, 0)
+        check_count("conv_channels", conv_channels)
+        check_count("hidden_dim", hidden_dim)
         self.forward_weight = forward_weight
         self.inverse_weight = inverse_weight
         first_conv_shape = context.feature_shapes.image_conv

@@ -9,6 +9,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
+from sb3_aux.common.checks import check_count, check_number
 from sb3_aux.common.torch_layers import ConvDecoder, n_step_returns
 
 if TYPE_CHECKING:
@@ -30,6 +31,10 @@ def pixel_change_rewards(frames: th.Tensor, cell_size: int, crop: int) -> th.Ten
     return pooled.reshape(batch, steps, *pooled.shape[-2:])
 
 
+HEAD_MAP_SIDE = 9
+"""Side of the map the pixel-control head decodes its Q values from (A2C-VN: 32 x 9 x 9)."""
+
+
 class DuelingDeconvHead(nn.Module):
     """LSTM output -> per-cell, per-action Q values, ``Q = V + A - mean_a A``.
 
@@ -43,7 +48,8 @@ class DuelingDeconvHead(nn.Module):
     :param hidden_size: side of that map (A2C-VN: 32 x 9 x 9)
     """
 
-    def __init__(self, in_features: int, n_actions: int, out_size: int, hidden_channels: int = 32, hidden_size: int = 9):
+    def __init__(self, in_features: int, n_actions: int, out_size: int, hidden_channels: int = 32,
+                 hidden_size: int = HEAD_MAP_SIDE):
         super().__init__()
         self.hidden_shape = (hidden_channels, hidden_size, hidden_size)
         self.fc = nn.Sequential(nn.Linear(in_features, hidden_channels * hidden_size * hidden_size), nn.ReLU())
@@ -74,11 +80,23 @@ class PixelControl(AuxTask):
 
     def __init__(self, context: AuxTaskContext, gamma: float = 0.9, cell_size: int = 4, crop: int = 2):
         super().__init__(context)
+        check_number("gamma", gamma, 0, 1)
+        check_count("cell_size", cell_size)
+        check_count("crop", crop, minimum=0)
         self.gamma = gamma
         self.cell_size = cell_size
         self.crop = crop
         height = context.observation_shapes(self.data_source)["image"][1]
-        self.head = DuelingDeconvHead(context.feature_shapes.lstm, context.n_actions, (height - 2 * crop) // cell_size)
+        cells = (height - 2 * crop) // cell_size
+        if cells < HEAD_MAP_SIDE:
+            largest_cell = (height - 2 * crop) // HEAD_MAP_SIDE
+            fix = (f"give a cell_size <= {largest_cell} or a smaller crop" if largest_cell >= 1
+                   else f"give images of at least {2 * crop + HEAD_MAP_SIDE}x{2 * crop + HEAD_MAP_SIDE} or a smaller crop")
+            raise ValueError(
+                f"crop={crop} and cell_size={cell_size} give a {cells}x{cells} grid of cells on the {height}x{height} "
+                f"image, smaller than the {HEAD_MAP_SIDE}x{HEAD_MAP_SIDE} map its Q values are decoded from; {fix}"
+            )
+        self.head = DuelingDeconvHead(context.feature_shapes.lstm, context.n_actions, cells)
 
     def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:
         episode_rows = batch.seq_len - 1

@@ -11,6 +11,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
+from sb3_aux.common.checks import check_count, check_number
 
 if TYPE_CHECKING:
     from sb3_aux.aux_a2c.policies import NavPolicy
@@ -45,8 +46,9 @@ class RewardPrediction(AuxTask):
 
     def __init__(self, context: AuxTaskContext, n_frames: int = 3, rewarding_fraction: float = 0.5, hidden_dim: int = 128):
         super().__init__(context)
-        if not 0.0 <= rewarding_fraction <= 1.0:
-            raise ValueError(f"rewarding_fraction must lie in [0, 1], got {rewarding_fraction}")
+        check_count("n_frames", n_frames)
+        check_number("rewarding_fraction", rewarding_fraction, 0, 1)
+        check_count("hidden_dim", hidden_dim)
         self.n_frames = n_frames
         self.rewarding_fraction = rewarding_fraction
         in_features = n_frames * math.prod(context.feature_shapes.joint_conv)

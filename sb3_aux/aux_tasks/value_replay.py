@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 from torch.nn import functional as F
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
+from sb3_aux.common.checks import check_number
 from sb3_aux.common.torch_layers import n_step_returns
 
 if TYPE_CHECKING:
@@ -26,6 +27,8 @@ class ValueReplay(AuxTask):
 
     def __init__(self, context: AuxTaskContext, gamma: float | None = None):
         super().__init__(context)
+        if gamma is not None:
+            check_number("gamma", gamma, 0, 1)
         self.gamma = context.gamma if gamma is None else gamma
 
     def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:

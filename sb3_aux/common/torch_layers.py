@@ -6,6 +6,8 @@ import torch as th
 from torch import nn
 from torch.nn import functional as F
 
+from sb3_aux.common.checks import check_count
+
 
 TARGET_POOLING = 4
 """Area pooling of the image-sized regression targets (84 px -> 21x21): cheap heads, same detail as the convs'."""
@@ -39,6 +41,7 @@ class ConvDecoder(nn.Module):
 
     def __init__(self, in_channels: int, in_size: int, out_channels: int, out_size: int, hidden_channels: int = 16):
         super().__init__()
+        check_count("hidden_channels", hidden_channels)
         if out_size < in_size:
             raise ValueError(f"ConvDecoder cannot shrink a {in_size}x{in_size} map to {out_size}x{out_size}")
         layers: list[nn.Module] = []
