@@ -108,6 +108,14 @@ def test_option_values_that_cannot_train_are_refused_by_name(room_dataset, optio
         small_learner(room_dataset, "ours", **options)
 
 
+def test_the_policy_kwargs_given_are_left_as_given(room_dataset) -> None:  # noqa: F811
+    # A2C writes its RMSprop settings into policy_kwargs; a dict reused for another model must not carry them.
+    policy_kwargs = {"lstm_hidden_size": 64}
+    model = small_learner(room_dataset, "paac", policy_kwargs=policy_kwargs)
+    assert policy_kwargs == {"lstm_hidden_size": 64}
+    assert isinstance(model.policy.optimizer, th.optim.RMSprop) and model.policy.lstm_actor.hidden_size == 64
+
+
 def test_paac_has_no_replay_and_trains(room_dataset) -> None:  # noqa: F811
     model = small_learner(room_dataset, "paac")
     assert model.replay_buffer is None and len(model.aux_tasks) == 0

@@ -119,3 +119,11 @@ def test_lstm_over_episodes_matches_sb3_contrib_step_by_step() -> None:
 def test_wrong_observation_space_fails_clearly(space, message) -> None:
     with pytest.raises(ValueError, match=message):
         NavPolicy(space, spaces.Discrete(5), lambda _progress: 1e-3)
+
+
+@pytest.mark.parametrize("option, value", [("fc_dim", 0), ("first_conv_channels", -16), ("conv_channels", 32.0)])
+def test_trunk_sizes_that_cannot_train_fail_clearly(option: str, value) -> None:
+    # fc_dim=0 would build and train on the last action and reward alone, without a word.
+    with pytest.raises(ValueError, match=f"{option} must be a whole number >= 1, got {value!r}"):
+        NavPolicy(navigation_observation_space(48), spaces.Discrete(5), lambda _progress: 1e-3,
+                  features_extractor_kwargs={option: value})

@@ -175,7 +175,8 @@ class AuxA2C(A2C):
             rms_prop_eps=rms_prop_eps,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
-            policy_kwargs=policy_kwargs,
+            # A copy: A2C writes its RMSprop settings into the dict it is given.
+            policy_kwargs=None if policy_kwargs is None else dict(policy_kwargs),
             verbose=verbose,
             seed=seed,
             device=device,

@@ -22,6 +22,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.type_aliases import Schedule
 from torch import nn
 
+from sb3_aux.common.checks import check_count
 from sb3_aux.common.torch_layers import conv_output_shape
 
 POLICY_INPUT_KEYS = ("image", "goal", "last_action", "last_reward")
@@ -94,6 +95,8 @@ class NavFeaturesExtractor(BaseFeaturesExtractor):
         fc_dim: int = 512,
     ):
         check_navigation_space(observation_space)
+        for name, value in (("first_conv_channels", first_conv_channels), ("conv_channels", conv_channels), ("fc_dim", fc_dim)):
+            check_count(name, value)
         image_shape = observation_space["image"].shape
         n_actions = observation_space["last_action"].shape[0]
         super().__init__(observation_space, features_dim=fc_dim + n_actions + 1)
