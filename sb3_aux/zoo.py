@@ -16,7 +16,9 @@ Hyperparameter files, one per method, live in ``zoo_configs/`` (:func:`method_co
 
 from __future__ import annotations
 
+import difflib
 import importlib.resources
+import inspect
 from pathlib import Path
 from typing import Any
 
@@ -106,6 +108,25 @@ class NavExperimentManager(ExperimentManager):
         super().__init__(args, algo, env_id, *more, **kwargs)
         if env_id in ENVIRONMENTS:
             self.deterministic_eval = False
+
+    def _preprocess_hyperparams(self, hyperparams: dict[str, Any]) -> tuple[dict[str, Any], Any, Any, Any]:
+        """rl-zoo3's, then a check of what is left for ``AuxA2C(...)``: a misspelt key (in a file
+        or ``--hyperparams``) would otherwise end the run with a TypeError traceback.
+
+        :raises ValueError: naming the unknown keys, the nearest known ones and every accepted key
+        """
+        preprocessed = super()._preprocess_hyperparams(hyperparams)
+        if self.algo == ALGO_NAME:
+            # rl-zoo3 builds the envs itself (n_envs and env_kwargs never get here; --vec-env picks the class).
+            built_by_zoo = {"self", "env", "_init_setup_model", "n_envs", "env_kwargs", "vec_env_cls"}
+            accepted = sorted(set(inspect.signature(AuxA2C.__init__).parameters) - built_by_zoo)
+            unknown = sorted(set(preprocessed[0]) - set(accepted))
+            if unknown:
+                nearest = {key: difflib.get_close_matches(key, accepted, n=1) for key in unknown}
+                hints = "".join(f" ({key}: did you mean {match[0]}?)" for key, match in nearest.items() if match)
+                raise ValueError(f"unknown {ALGO_NAME} hyperparameter(s) {unknown}{hints}; it takes {', '.join(accepted)}, "
+                                 "besides rl-zoo3's own (n_timesteps, n_envs, env_kwargs, callback, ...)")
+        return preprocessed
 
 
 def register_aux_a2c() -> None:

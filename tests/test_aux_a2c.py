@@ -116,6 +116,13 @@ def test_the_policy_kwargs_given_are_left_as_given(room_dataset) -> None:  # noq
     assert isinstance(model.policy.optimizer, th.optim.RMSprop) and model.policy.lstm_actor.hidden_size == 64
 
 
+def test_options_that_build_the_envs_are_refused_beside_built_envs(room_dataset) -> None:  # noqa: F811
+    # Ignored, they would leave a user believing the run had 4 envs or the given resolution.
+    env = DummyVecEnv([lambda: DatasetNavEnv(**room_env_kwargs(room_dataset))])
+    with pytest.raises(ValueError, match=re.escape("n_envs, env_kwargs only apply when env is an environment id")):
+        AuxA2C("NavPolicy", env, n_envs=4, env_kwargs={"resolution": 48}, aux_tasks="paac", device="cpu")
+
+
 def test_paac_has_no_replay_and_trains(room_dataset) -> None:  # noqa: F811
     model = small_learner(room_dataset, "paac")
     assert model.replay_buffer is None and len(model.aux_tasks) == 0

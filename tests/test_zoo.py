@@ -145,9 +145,13 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     assert f"Loading {run / 'VisNav-Real-v0.zip'}" in capsys.readouterr().out
 
 
-def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys):  # noqa: F811
+def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys, tmp_path):  # noqa: F811
     assert main(["train", "--method", "nope", "--env", "VisNav-Real-v0"]) == 2
     assert "methods: paac" in capsys.readouterr().err
+    assert main(["train", "--env", "VisNav-Real-v0", "-n", "20", "-f", str(tmp_path), "-params", *TINY_LEARNER,
+                 "replay_buffer_sise:60", "--env-kwargs", *zoo_env_kwargs(room_dataset)]) == 2
+    assert ("unknown aux_a2c hyperparameter(s) ['replay_buffer_sise'] (replay_buffer_sise: did you mean "
+            "replay_buffer_size?); it takes aux_tasks," in capsys.readouterr().err)
     assert main(["train", "--method", "ours", "-conf", "mine.yml"]) == 2
     assert "not both" in capsys.readouterr().err
     assert main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--env-kwargs", "{bad"]) == 2

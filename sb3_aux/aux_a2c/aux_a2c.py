@@ -33,6 +33,9 @@ from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
 
 SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
 
+DEFAULT_N_ENVS = 16
+"""Environments built for an environment id (Table 1)."""
+
 PAPER_TRAINING_FRAMES: dict[str, int] = {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000}
 """The paper's training budget per environment id (``learn()`` without an argument)."""
 
@@ -119,7 +122,7 @@ class AuxA2C(A2C):
     :param learning_starts: frames collected before the first update (SB3's name for it): the
         initial policy fills the replay first. A2C-VN waits for a full replay, 2000 x 16 = 32,000
         frames; 0 (the default) updates from the first rollout
-    :param n_envs: environments built for a string ``env``
+    :param n_envs: environments built for a string ``env`` (16 when None, the paper's)
     :param env_kwargs: keyword arguments of the environment, for a string ``env``
     :param vec_env_cls: VecEnv class for a string ``env`` (DummyVecEnv when None)
     """
@@ -147,7 +150,7 @@ class AuxA2C(A2C):
         replay_sequence_length: int = 20,
         replay_depth_pooling: int = 4,
         learning_starts: int = 0,
-        n_envs: int = 16,
+        n_envs: int | None = None,
         env_kwargs: dict[str, Any] | None = None,
         vec_env_cls: type[VecEnv] | None = None,
         stats_window_size: int = 100,
@@ -161,7 +164,17 @@ class AuxA2C(A2C):
         _check_options(n_steps, learning_rate_decay_frames, replay_buffer_size, replay_batch_size,
                        replay_sequence_length, replay_depth_pooling, learning_starts)
         if isinstance(env, str):
+            n_envs = DEFAULT_N_ENVS if n_envs is None else n_envs
+            check_count("n_envs", n_envs)
             env = make_vec_env(env, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_env_cls)
+        else:
+            unused = [name for name, value in (("n_envs", n_envs), ("env_kwargs", env_kwargs), ("vec_env_cls", vec_env_cls))
+                      if value is not None]
+            if unused:
+                raise ValueError(
+                    f"{', '.join(unused)} only apply when env is an environment id that AuxA2C builds; with an "
+                    "environment given, build it with them (e.g. stable_baselines3.common.env_util.make_vec_env)"
+                )
         super().__init__(
             policy,
             env,
