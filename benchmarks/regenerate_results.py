@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 73 runs of 300k-1M frames, about 100.5 core-hours on this project's CPU machines by the run
+That is 75 runs of 300k-1M frames, about 104 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -166,9 +166,17 @@ SECTIONS = (
     # Thirty times Ours' attention-reconstruction weight, seed 1: the dose response of housetau05-1m-recon's lever.
     Section("housetau05-1m-recon03", "runs/house-tau05", ("ours",), (1,), ours_attention_reconstruction("0.3"),
             records="docs/results/runs/house-tau05"),
-    # Ours' seed 1 under the gate after the normals fix, reported beside both ablations' runs of sections 21-22.
+    # Ours' seed 1 under the gate after the normals fix, reported beside both ablations' runs of sections 21-22
+    # (its seed 2, in the same records, is housegate1m-fix6's).
     Section("housegate1m-fix5", "runs/house2", ("ours", "ours_no_att", "ours_no_att_dyn"), (1, 2),
-            (*HOUSE_GATE_1M, *CHECKPOINTS), records="docs/results/runs/house-fix2", groups=((("ours",), (1,)),)),
+            (*HOUSE_GATE_1M, *CHECKPOINTS, "--method-seeds", "ours", "1"), records="docs/results/runs/house-fix2",
+            groups=((("ours",), (1,)),)),
+    # housetau05-1m-recon03's second seed, beside its first.
+    Section("housetau05-1m-recon03-s2", "runs/house-tau05", ("ours",), (1, 2), ours_attention_reconstruction("0.3"),
+            records="docs/results/runs/house-tau05", groups=((("ours",), (2,)),)),
+    # Ours' seed 2 under the gate after the normals fix: all three methods of the ablation with two seeds on one code.
+    Section("housegate1m-fix6", "runs/house2", ("ours", "ours_no_att", "ours_no_att_dyn"), (1, 2),
+            (*HOUSE_GATE_1M, *CHECKPOINTS), records="docs/results/runs/house-fix2", groups=((("ours",), (2,)),)),
 )
 
 

@@ -341,21 +341,49 @@ class HyperparamsAction(StoreDict):
                          f"(learning_rate_decay_frames:1e6, ent_coef:0.01); {values} gives {error!r}")
 
 
-class MethodHyperparamsAction(HyperparamsAction):
-    """``METHOD KEY:VALUE ...``, repeatable: :class:`HyperparamsAction`'s pairs for one method's runs,
-    gathered as ``{method: {key: value}}``."""
+class PerMethodAction(argparse.Action):
+    """``METHOD VALUE ...``, repeatable, gathered as ``{method: parsed values}``; a subclass names
+    its values (``what``, ``example``) and parses them (:meth:`parse`)."""
+
+    what = "values"
+    example = ""
+
+    def parse(self, parser, namespace, values, option_string):
+        return values
 
     def __call__(self, parser, namespace, values, option_string=None):
-        method, *pairs = values
-        if method not in runs.METHOD_TITLES or not pairs:
-            parser.error(f"{option_string} takes a method ({', '.join(runs.METHOD_TITLES)}), then KEY:VALUE pairs "
-                         f"(ours \"aux_weights:{{'attention_reconstruction': 0.1}}\"); got {' '.join(values)}")
+        method, *rest = values
+        if method not in runs.METHOD_TITLES or not rest:
+            parser.error(f"{option_string} takes a method ({', '.join(runs.METHOD_TITLES)}), then {self.what} "
+                         f"({self.example}); got {' '.join(values)}")
         by_method = dict(getattr(namespace, self.dest))
         if method in by_method:
-            parser.error(f"{option_string} {method} is given twice: give all of its pairs once")
-        super().__call__(parser, namespace, pairs, option_string)
-        by_method[method] = getattr(namespace, self.dest)
+            parser.error(f"{option_string} {method} is given twice: give all of its {self.what} once")
+        by_method[method] = self.parse(parser, namespace, rest, option_string)
         setattr(namespace, self.dest, by_method)
+
+
+class MethodHyperparamsAction(PerMethodAction, HyperparamsAction):
+    """``METHOD KEY:VALUE ...``: :class:`HyperparamsAction`'s pairs for one method's runs."""
+
+    what = "KEY:VALUE pairs"
+    example = "ours \"aux_weights:{'attention_reconstruction': 0.1}\""
+
+    def parse(self, parser, namespace, values, option_string):
+        HyperparamsAction.__call__(self, parser, namespace, values, option_string)
+        return getattr(namespace, self.dest)
+
+
+class MethodSeedsAction(PerMethodAction):
+    """``METHOD SEED ...``: the seeds of one method's runs, instead of ``--seeds``."""
+
+    what = "seeds"
+    example = "ours 1"
+
+    def parse(self, parser, namespace, values, option_string):
+        if not all(value.isdigit() for value in values):
+            parser.error(f"{option_string} takes a method, then whole-number seeds ({self.example}); got {values}")
+        return tuple(int(value) for value in values)
 
 
 def method_overrides(methods: Sequence[str], every_run: Mapping[str, object],
@@ -432,6 +460,9 @@ def main() -> None:
     parser.add_argument("--envs", nargs="+", default=list(FRAMES), choices=list(FRAMES))
     parser.add_argument("--methods", nargs="+", default=list(runs.METHOD_TITLES), choices=list(runs.METHOD_TITLES))
     parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
+    parser.add_argument("--method-seeds", nargs="+", action=MethodSeedsAction, default={}, metavar="METHOD SEED",
+                        help="one method's seeds instead of --seeds (repeat it per method), e.g. ours 1: a block "
+                             "that reports fewer seeds of one method than its log root holds")
     parser.add_argument("--frames", type=float, help="frames per run (default: 1e6 on either environment)")
     parser.add_argument("--curriculum", nargs=2, type=float, metavar=("START", "HOLD_FRAMES"),
                         help="curriculum of every environment given: tau held at START for HOLD_FRAMES, then linear "
@@ -530,6 +561,10 @@ def main() -> None:
     if args.learning_starts:
         hyperparams["learning_starts"] = args.learning_starts
         label_suffix += f"-warm{args.learning_starts}"
+    unknown = sorted(set(args.method_seeds) - set(args.methods))
+    if unknown:
+        parser.error(f"--method-seeds for {unknown}, which are not among --methods {args.methods}")
+    seeds = {method: args.method_seeds.get(method, tuple(args.seeds)) for method in args.methods}
     try:  # before any run trains, not when a later method's run starts
         overrides = method_overrides(args.methods, args.hyperparams, args.method_hyperparams)
     except ValueError as error:
@@ -548,7 +583,8 @@ def main() -> None:
              for env_id in args.envs}
 
     def method_plan(env_id: str, method: str) -> runs.Plan:
-        return dataclasses.replace(plans[env_id], hyperparams={**plans[env_id].hyperparams, **overrides[method]})
+        return dataclasses.replace(plans[env_id], hyperparams={**plans[env_id].hyperparams, **overrides[method]},
+                                   seeds=seeds[method])
     reader = None
     if args.read_checkpoints_alongside:
         episodes, tau = int(args.checkpoint_eval[0]), args.checkpoint_eval[1]
@@ -567,7 +603,7 @@ def main() -> None:
             if args.report_only:
                 found = {r.seed: r for r in runs.find_runs(args.log_root, labels[method], env_id)
                          if r.frames == plan.frames and (r.finished or (args.include_stopped and r.trained_frames))}
-                by_method[method] = [found[seed] for seed in args.seeds if seed in found]
+                by_method[method] = [found[seed] for seed in seeds[method] if seed in found]
             else:
                 by_method[method] = method_plan(env_id, method).train_or_load(labels[method], env_id, method=method)
         generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
