@@ -345,11 +345,11 @@ class PerMethodAction(argparse.Action):
     """``METHOD VALUE ...``, repeatable, gathered as ``{method: parsed values}``; a subclass names
     its values (``what``, ``example``) and parses them (:meth:`parse`)."""
 
-    what = "values"
-    example = ""
+    what: str
+    example: str
 
     def parse(self, parser, namespace, values, option_string):
-        return values
+        raise NotImplementedError
 
     def __call__(self, parser, namespace, values, option_string=None):
         method, *rest = values
