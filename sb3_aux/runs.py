@@ -332,7 +332,8 @@ def train_run(log_root: str | Path, spec: RunSpec) -> Run:
     seconds apart, since rl-zoo3 numbers a run when it starts and creates its folder a moment later.
 
     :return: the new run
-    :raises RuntimeError: when the command fails (with the end of its output)
+    :raises RuntimeError: when the command fails (with the end of its output), or is stopped
+        before its budget (Ctrl-C, SIGTERM), so a caller never evaluates a half-trained model
     """
     argv = spec.argv(log_root)
     command = shlex.join(["sb3-aux", *argv])
@@ -349,8 +350,12 @@ def train_run(log_root: str | Path, spec: RunSpec) -> Run:
     if status != 0 or len(new_runs) != 1:
         found = f"; {len(new_runs)} new runs of these settings" if status == 0 else ""
         raise RuntimeError(f"{command} failed (exit status {status}{found}):\n{output.getvalue()[-4000:]}")
-    (new_runs[0].path / "train.log").write_text(f"{command}\n\n{output.getvalue()}")
-    return new_runs[0]
+    run = new_runs[0]
+    (run.path / "train.log").write_text(f"{command}\n\n{output.getvalue()}")
+    if not run.finished:  # Ctrl-C or SIGTERM: rl-zoo3 saves the model so far and returns as if done
+        raise RuntimeError(f"{command} was stopped after {run.trained_frames} of {run.frames} frames; the model "
+                           f"trained so far is kept in {run.path} (delete that folder to train the run anew)")
+    return run
 
 
 def train_or_load(log_root: str | Path, spec: RunSpec) -> Run:

@@ -103,6 +103,20 @@ def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 
     )
 
 
+class InterruptCallback(BaseCallback):
+    """Stops training after ``after_steps`` calls the way Ctrl-C (or SIGTERM, under
+    ``sb3-aux train``) does."""
+
+    def __init__(self, after_steps: int):
+        super().__init__()
+        self.after_steps = after_steps
+
+    def _on_step(self) -> bool:
+        if self.n_calls >= self.after_steps:
+            raise KeyboardInterrupt
+        return True
+
+
 class SiblingRunCallback(BaseCallback):
     """Lays out another run's folder, ``run_folder``, as this run starts training: what a second
     trainer of the same label does meanwhile."""

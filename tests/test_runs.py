@@ -249,6 +249,16 @@ def test_a_run_is_told_from_another_trainer_s_run_of_its_label(room_dataset, tmp
     assert [run.path for run in runs.find_runs(tmp_path)] == [made.path, sibling]
 
 
+def test_a_run_stopped_before_its_budget_is_an_error_not_a_result(room_dataset, tmp_path):  # noqa: F811
+    callback = {"aux_helpers.InterruptCallback": {"after_steps": 3}}
+    spec = runs.RunSpec("ours", REAL, 1, FRAMES, hyperparams={**TINY, "callback": [callback]},
+                        env_kwargs=room_env_kwargs(room_dataset))
+    with pytest.raises(RuntimeError, match=f"was stopped after 6 of {FRAMES} frames"):  # 3 steps of 2 envs
+        runs.train_run(tmp_path, spec)
+    (stopped,) = runs.find_runs(tmp_path)
+    assert stopped.trained_frames == 6 and not stopped.finished  # the model so far is kept
+
+
 def flat_parameters(model: AuxA2C) -> th.Tensor:
     return th.cat([p.detach().flatten() for p in model.policy.parameters()])
 
