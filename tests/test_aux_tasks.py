@@ -158,6 +158,9 @@ def test_reconstructed_images_are_the_observation_pooled_4x4(room_dataset, resol
         ({"reward_prediction": {"rewarding_fraction": 1.5}},
          "aux task 'reward_prediction': rewarding_fraction must be a number in [0, 1], got 1.5"),
         ({"reward_prediction": {"n_frames": 0}}, "aux task 'reward_prediction': n_frames must be a whole number >= 1, got 0"),
+        ({"reward_prediction": {"n_frames": 61}},
+         "aux task 'reward_prediction': n_frames=61 needs windows of 61 rows, longer than the 60 rows each "
+         "environment's replay holds; give a replay_buffer_size >= 61 or a smaller n_frames"),
         ({"pixel_control": {"cell_size": 14}},
          "aux task 'pixel_control': crop=2 and cell_size=14 give a 8x8 grid of cells on the 128x128 image, smaller "
          "than the 9x9 map its Q values are decoded from; give a cell_size <= 13 or a smaller crop"),

@@ -240,7 +240,8 @@ class AuxA2C(A2C):
             seed=int(np.random.randint(2**31)),
         )
         replay_shapes = {key: stored.shape[2:] for key, stored in replay.observations.items()}
-        context = AuxTaskContext(self.policy.feature_shapes, int(self.action_space.n), self.gamma, rollout_shapes, replay_shapes)
+        context = AuxTaskContext(self.policy.feature_shapes, int(self.action_space.n), self.gamma, rollout_shapes,
+                                 replay_shapes, self.replay_buffer_size)
         self.aux_tasks = build_aux_tasks(self.aux_task_config, context).to(self.device)
         uses_replay = any(task.data_source is DataSource.REPLAY for task in self.aux_tasks.values())
         self.replay_buffer = replay if uses_replay else None

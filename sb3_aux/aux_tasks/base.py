@@ -45,6 +45,8 @@ class AuxTaskContext(NamedTuple):
     """Per-sample observation shapes in rollout batches (the environment's)."""
     replay_observation_shapes: dict[str, tuple[int, ...]]
     """Per-sample observation shapes in replay batches (depth is stored pooled)."""
+    replay_buffer_size: int
+    """Rows each environment's replay holds: the longest window a task's own sampling can draw."""
 
     def observation_shapes(self, source: DataSource) -> dict[str, tuple[int, ...]]:
         """The observation shapes of batches from ``source``."""

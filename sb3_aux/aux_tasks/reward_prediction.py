@@ -49,6 +49,11 @@ class RewardPrediction(AuxTask):
         check_count("n_frames", n_frames)
         check_number("rewarding_fraction", rewarding_fraction, 0, 1)
         check_count("hidden_dim", hidden_dim)
+        if n_frames > context.replay_buffer_size:  # no window would ever be sampled: the task would never train
+            raise ValueError(
+                f"n_frames={n_frames} needs windows of {n_frames} rows, longer than the {context.replay_buffer_size} "
+                f"rows each environment's replay holds; give a replay_buffer_size >= {n_frames} or a smaller n_frames"
+            )
         self.n_frames = n_frames
         self.rewarding_fraction = rewarding_fraction
         in_features = n_frames * math.prod(context.feature_shapes.joint_conv)
