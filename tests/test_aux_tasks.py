@@ -282,6 +282,8 @@ def test_every_built_in_task_is_registered() -> None:
         ({"pixel_control": {"weight": 1.0, "gama": 0.9}}, "unknown option(s) ['gama']"),
         ({"pixel_control": {"weight": -1.0}}, "weight must be a number >= 0"),
         ({"pixel_control": {"weight": "high"}}, "weight must be a number >= 0"),
+        ({"pixel_control": {"weight": float("nan")}}, "aux task 'pixel_control': weight must be a number >= 0, got nan"),
+        ({"value_replay": {"weight": float("inf")}}, "aux task 'value_replay': weight must be a number >= 0, got inf"),
     ],
 )
 def test_bad_configs_fail_with_the_registered_names(config, message: str) -> None:

@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING, Any, ClassVar, NamedTuple, TypeVar
 import torch as th
 from torch import nn
 
+from sb3_aux.common.checks import check_number
+
 if TYPE_CHECKING:
     from sb3_aux.aux_a2c.policies import NavFeatures, NavFeatureShapes, NavPolicy
     from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
@@ -211,8 +213,10 @@ def resolve_aux_tasks(
             raise ValueError(f"unknown aux task {name!r}; registered aux tasks: {_registered_names()}")
         options = dict(options or {})
         weight = options.get("weight", 1.0)
-        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or weight < 0:
-            raise ValueError(f"aux task {name!r}: weight must be a number >= 0, got {weight!r}")
+        try:
+            check_number("weight", weight, 0)
+        except ValueError as error:
+            raise ValueError(f"aux task {name!r}: {error}") from error
         accepted = _option_names(AUX_TASK_REGISTRY[name])
         unknown = set(options) - accepted - {"weight"}
         if unknown:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Any
 
@@ -19,11 +20,12 @@ def check_count(name: str, value: Any, minimum: int = 1) -> None:
 
 
 def check_number(name: str, value: Any, low: float, high: float | None = None) -> None:
-    """Refuse ``value`` unless it is a real number in ``[low, high]`` (``>= low`` when ``high`` is None).
+    """Refuse ``value`` unless it is a finite real number in ``[low, high]`` (``>= low`` when
+    ``high`` is None): NaN or infinity in a weight or a discount makes every loss NaN.
 
     :raises ValueError: naming ``name``, the value and the range
     """
     bounds = f">= {low}" if high is None else f"in [{low}, {high}]"
-    if (isinstance(value, bool) or not isinstance(value, numbers.Real)
-            or not (low <= value and (high is None or value <= high))):  # so NaN is refused too
+    if (isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value)
+            or not (low <= value and (high is None or value <= high))):
         raise ValueError(f"{name} must be a number {bounds}, got {value!r}")
