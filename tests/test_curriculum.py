@@ -98,6 +98,7 @@ def test_success_gate_needs_the_success_flag(room_dataset) -> None:  # noqa: F81
         ({"start": 0.0}, "0 < start <= end <= 1"),
         ({"start": 0.5, "end": 0.4}, "0 < start <= end <= 1"),
         ({"step": 0.0}, "step must be > 0"),
+        ({"step": float("nan")}, "step must be > 0"),
         ({"threshold": 1.5}, "threshold must lie in"),
         ({"window": 0}, "window must be >= 1"),
     ],
@@ -105,3 +106,19 @@ def test_success_gate_needs_the_success_flag(room_dataset) -> None:  # noqa: F81
 def test_success_gate_rejects_bad_settings(kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         SuccessGatedCurriculumCallback(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"start": 1.5}, "CurriculumCallback: start must be a number in [0, 1], got 1.5"),
+        ({"end": -0.1}, "CurriculumCallback: end must be a number in [0, 1], got -0.1"),
+        ({"ramp_start_frames": -1}, "CurriculumCallback: ramp_start_frames must be a number >= 0, got -1"),
+        ({"ramp_start_frames": 1e6, "ramp_end_frames": 5e5},
+         "CurriculumCallback: ramp_end_frames must be a number >= 1000000.0, got 500000.0"),
+    ],
+)
+def test_fixed_curriculum_rejects_bad_settings(kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError) as error:
+        CurriculumCallback(**kwargs)
+    assert message in str(error.value)

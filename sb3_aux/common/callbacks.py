@@ -7,6 +7,8 @@ from collections import deque
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from sb3_aux.common.checks import check_number
+
 
 def _apply_complexity(callback: BaseCallback, tau: float) -> None:
     """Set tau on every training environment (see docs/ENVIRONMENTS.md) and log it."""
@@ -37,6 +39,15 @@ class CurriculumCallback(BaseCallback):
         verbose: int = 0,
     ):
         super().__init__(verbose)
+        try:
+            check_number("start", start, 0, 1)
+            check_number("end", end, 0, 1)
+            check_number("ramp_start_frames", ramp_start_frames, 0)
+            if ramp_end_frames is not None:
+                check_number("ramp_end_frames", ramp_end_frames, ramp_start_frames)
+        except ValueError as error:
+            # An end before the start would make tau jump to ``end`` at ramp_start_frames.
+            raise ValueError(f"CurriculumCallback: {error}") from error
         self.start = start
         self.end = end
         self.ramp_start_frames = ramp_start_frames
@@ -89,7 +100,7 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         super().__init__(verbose)
         if not 0.0 < start <= end <= 1.0:
             raise ValueError(f"SuccessGatedCurriculumCallback needs 0 < start <= end <= 1, got start={start}, end={end}")
-        if step <= 0.0:
+        if not step > 0.0:  # so NaN is refused too
             raise ValueError(f"SuccessGatedCurriculumCallback: step must be > 0, got {step}")
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got {threshold}")
