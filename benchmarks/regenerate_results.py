@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 75 runs of 300k-1M frames, about 104 core-hours on this project's CPU machines by the run
+That is 77 runs of 300k-1M frames, about 108 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -177,6 +177,11 @@ SECTIONS = (
     # Ours' seed 2 under the gate after the normals fix: all three methods of the ablation with two seeds on one code.
     Section("housegate1m-fix6", "runs/house2", ("ours", "ours_no_att", "ours_no_att_dyn"), (1, 2),
             (*HOUSE_GATE_1M, *CHECKPOINTS), records="docs/results/runs/house-fix2", groups=((("ours",), (2,)),)),
+    # Third seeds of Ours at Table 1's attention-reconstruction weight and at ten times it, beside their first two.
+    Section("housetau05-1m-recon-s3", "runs/house-tau05", ("ours",), (1, 2, 3), HOUSE_TAU05_1M_OURS_RECONSTRUCTION,
+            records="docs/results/runs/house-tau05", groups=((("ours",), (3,)),)),
+    Section("housetau05-1m-s3", "runs/house-tau05", ("ours",), (1, 2, 3), HOUSE_TAU05_1M,
+            records="docs/results/runs/house-tau05", groups=((("ours",), (3,)),)),
 )
 
 
