@@ -43,10 +43,9 @@ class CurriculumCallback(BaseCallback):
             check_number("start", start, 0, 1)
             check_number("end", end, 0, 1)
             check_number("ramp_start_frames", ramp_start_frames, 0)
-            if ramp_end_frames is not None:
+            if ramp_end_frames is not None:  # an end before the start would make tau jump to ``end`` there
                 check_number("ramp_end_frames", ramp_end_frames, ramp_start_frames)
         except ValueError as error:
-            # An end before the start would make tau jump to ``end`` at ramp_start_frames.
             raise ValueError(f"CurriculumCallback: {error}") from error
         self.start = start
         self.end = end
