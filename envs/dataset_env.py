@@ -121,6 +121,39 @@ def _prepare(path: str, modified_ns: int, resolution: int) -> PreparedDataset:
     )
 
 
+def prepared_dataset(path: Path, resolution: int) -> PreparedDataset:
+    """The compiled file at ``path`` (resolved, existing) laid out at ``resolution``, shared by the
+    process until the file changes."""
+    return _prepare(str(path), path.stat().st_mtime_ns, resolution)
+
+
+def view_confusion(data: PreparedDataset, rows_per_block: int = 512) -> np.ndarray:
+    """(S,) for each lattice state, the share of its stored images whose nearest other stored image
+    (squared distance over the raw RGB pixels, no augmentation, any heading) shows a state outside
+    the first state's success region.
+
+    A goal whose views score high looks, pixel for pixel, more like some wrong place to terminate
+    than like its own success region: A2C-VN picks wall-facing goals as distinctive views, which a
+    plain wall can make them not be. ``rows_per_block`` images are compared with all at a time.
+    """
+    pixels = data.images.reshape(len(data.images), -1).astype(np.float32) / 255.0
+    squares = (pixels**2).sum(axis=1)
+    nearest = np.empty(len(pixels), dtype=np.int64)
+    for begin in range(0, len(pixels), rows_per_block):
+        rows = np.arange(begin, min(begin + rows_per_block, len(pixels)))
+        distances = squares[rows, None] + squares[None, :] - 2.0 * pixels[rows] @ pixels.T
+        distances[np.arange(len(rows)), rows] = np.inf
+        nearest[rows] = distances.argmin(axis=1)
+    state_of_image = np.empty(len(pixels), dtype=np.int64)
+    for state, indices in enumerate(data.slot_images):
+        state_of_image[list(indices)] = state
+    graph = data.graph
+    return np.array([
+        np.isin(state_of_image[nearest[list(indices)]], graph.success_states(state), invert=True).mean()
+        for state, indices in enumerate(data.slot_images)
+    ])
+
+
 _announced: set[str] = set()
 
 
@@ -160,7 +193,7 @@ class DatasetNavEnv(LatticeNavEnv):
             open_dataset_file(path)  # raises the clear missing-file / folder error
         self.dataset_path = path
         self.augment = bool(augment)
-        self._data = _prepare(str(path), path.stat().st_mtime_ns, self.resolution)
+        self._data = prepared_dataset(path, self.resolution)
         self.graph = self._data.graph
         self.goal_candidates = self._data.goal_states
         self._file = self._stored_augmentations = None

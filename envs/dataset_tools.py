@@ -16,7 +16,7 @@ from filelock import FileLock
 from tqdm.auto import tqdm
 
 from sb3_aux.envs.cache import cache_dir, source_digest
-from sb3_aux.envs.dataset_env import coverage_map
+from sb3_aux.envs.dataset_env import coverage_map, prepared_dataset, view_confusion
 from sb3_aux.envs.dataset_format import (
     NavDataset,
     check_writable,
@@ -192,6 +192,9 @@ class DatasetSummary:
     """Smallest non-zero and largest depth in metres (zero = no reading)."""
     cell_size: float
     origin: tuple[float, float]
+    confusable_views: tuple[float, float]
+    """Share of the goal states' stored images, then of the other states', whose nearest other image
+    in pixels shows a state outside their success region (:func:`~sb3_aux.envs.dataset_env.view_confusion`)."""
     pictures: list[Path]
 
     def __str__(self) -> str:
@@ -207,6 +210,8 @@ class DatasetSummary:
             f"{self.augmented_copies} stored augmentations each",
             f"depth            {self.depth_range_m[0]:.3f} - {self.depth_range_m[1]:.3f} m",
             f"grid             {self.cell_size} m cells, cell (0, 0) at {self.origin} m",
+            f"confusable views {self.confusable_views[0]:.3f} of the goal states' images, {self.confusable_views[1]:.3f} "
+            "of the others', are nearest in pixels to a view outside their success region",
             *(f"wrote            {picture}" for picture in self.pictures),
         ])
 
@@ -228,6 +233,16 @@ def _contact_sheet(data: NavDataset, max_cells: int = 6) -> np.ndarray:
         cv2.putText(row, f"cell {i},{j}", (2, 12), cv2.FONT_HERSHEY_SIMPLEX, 0.35, (255, 255, 255), 1, cv2.LINE_AA)
         rows.append(row)
     return np.concatenate(rows, axis=0)
+
+
+def _confusable_views(path: Path, resolution: int) -> tuple[float, float]:
+    """:attr:`DatasetSummary.confusable_views` of the compiled file at ``path``."""
+    prepared = prepared_dataset(path.resolve(), resolution)
+    confusion = view_confusion(prepared)
+    images = np.array([len(indices) for indices in prepared.slot_images])
+    is_goal = np.zeros(len(confusion), dtype=bool)
+    is_goal[prepared.goal_states] = True
+    return tuple(float(np.average(confusion[where], weights=images[where])) for where in (is_goal, ~is_goal))
 
 
 def dataset_info(path: str | os.PathLike, output_dir: str | os.PathLike | None = ".") -> DatasetSummary:
@@ -264,6 +279,7 @@ def dataset_info(path: str | os.PathLike, output_dir: str | os.PathLike | None =
             depth_range_m=(float(valid.min()) * data.depth_scale if valid.size else 0.0, float(data.depths.max()) * data.depth_scale),
             cell_size=data.cell_size,
             origin=data.origin,
+            confusable_views=_confusable_views(path, int(groups[0].split("x")[0])),
             pictures=pictures,
         )
     finally:

@@ -6,14 +6,15 @@ import importlib.metadata
 import time
 
 import cv2
+import h5py
 import numpy as np
 import pytest
-from dataset_helpers import write_a2cvn_file
+from dataset_helpers import RESOLUTION, write_a2cvn_file
 
 from sb3_aux.cli import main as cli_main
 from sb3_aux.envs.agents import ShortestPathAgent
 from sb3_aux.envs.cache import source_digest
-from sb3_aux.envs.dataset_env import DatasetNavEnv
+from sb3_aux.envs.dataset_env import DatasetNavEnv, prepared_dataset, view_confusion
 from sb3_aux.envs.dataset_format import load_dataset
 from sb3_aux.envs.dataset_tools import (
     DEFAULT_HOUSE_SEED,
@@ -131,6 +132,26 @@ def test_info_summarises_and_saves_pictures(tmp_path):
     assert occupancy.shape[0] > 4 * 16 and occupancy.shape[1] > 5 * 16
     text = str(summary)
     assert "19 with images, 18 usable" in text and "1.000 - 1.423 m" in text
+    assert "confusable views" in text and all(0.0 <= share <= 1.0 for share in summary.confusable_views)
+
+
+def test_view_confusion_finds_a_goal_view_copied_from_a_wrong_place(tmp_path):
+    path = write_a2cvn_file(tmp_path / "a2cvn.hdf5").resolve()
+    data = prepared_dataset(path, RESOLUTION)
+    before = view_confusion(data)
+    goal = next(int(g) for g in data.goal_states if len(data.slot_images[g]) == 1 and before[g] == 0.0)
+    distances = np.hypot(*(data.graph.positions(np.arange(data.graph.n_states)) - data.graph.positions(goal)).T)
+    far = int(np.argmax(np.where(np.arange(data.graph.n_states) % 4 != goal % 4, distances, -1.0)))
+    with h5py.File(path, "r+") as file:
+        images = file[f"{RESOLUTION}x{RESOLUTION}/images"]
+        images[data.slot_images[goal][0]] = images[data.slot_images[far][0]]
+    after = view_confusion(prepared_dataset(path, RESOLUTION))
+    assert after[goal] == 1.0
+    assert after[far] == pytest.approx(1 / len(data.slot_images[far]))
+    summary_shares = dataset_info(path, None).confusable_views
+    goal_images = sum(len(data.slot_images[g]) for g in data.goal_states)
+    assert summary_shares[0] > 0.0 and summary_shares[0] * goal_images == pytest.approx(
+        sum(after[g] * len(data.slot_images[g]) for g in data.goal_states))
 
 
 def test_cli_import_and_info(tmp_path, capsys):

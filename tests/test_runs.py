@@ -376,18 +376,28 @@ def test_only_finished_runs_are_archived(tmp_path):
     assert not (tmp_path / "archive").exists()
 
 
-def reproduce_paper_script():
-    """benchmarks/reproduce_paper.py as a module (benchmarks/ is a folder of scripts, not a package)."""
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduce_paper.py"
-    spec = importlib.util.spec_from_file_location("reproduce_paper", path)
+def benchmark_script(name: str = "reproduce_paper"):
+    """benchmarks/<name>.py as a module (benchmarks/ is a folder of scripts, not a package)."""
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
+def test_goal_confusion_groups_every_evaluation_episode_under_its_goal(room_runs):
+    _, _, (run, _) = room_runs
+    lines = benchmark_script("goal_confusion").confusion_lines(run, 0.5, 8, checkpoint=CHECKPOINT_FRAMES, n_envs=2)
+    overall = float(lines[0].rsplit("SR ", 1)[1])
+    rows = [line.strip("| ").split(" | ") for line in lines if line.startswith("| 0.") or line.startswith("| 1.")]
+    assert rows and sum(int(row[2]) for row in rows) == 8
+    assert sum(int(row[2]) * float(row[3]) for row in rows) / 8 == pytest.approx(overall, abs=1e-3)
+    assert lines[-1].startswith(f"Correlation over the {sum(int(row[1]) for row in rows)} goals")
+
+
 def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_runs, tmp_path):
     root, _, made = room_runs
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams={}, env_kwargs={}, eval_episodes=3)
     lines = reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.0,))
     report = "\n".join(lines)
@@ -411,7 +421,7 @@ def reading_jobs(root: Path, hyperparams: dict, room_dataset: Path, tau: float) 
 
 def test_the_checkpoint_reader_reads_each_saved_checkpoint_below_the_budget_once(room_runs, room_dataset):  # noqa: F811
     root, hyperparams, made = room_runs
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     jobs = reading_jobs(root, hyperparams, room_dataset, 0.25)
     assert reproduce_paper.read_checkpoints(root, jobs, 2, 0, 1, poll_seconds=0.01) == [(made[0].path, 50), (made[1].path, 50)]
     name = "checkpoint50_evaluation_n2_seed0_complexity=0.25.csv"
@@ -455,7 +465,7 @@ def test_a_checkpoint_reader_process_follows_a_run_until_it_is_finished(room_run
 
 
 def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, capsys):
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--read-checkpoints-alongside", "--checkpoint-frames", "1000"])
     with pytest.raises(SystemExit):
         reproduce_paper.main()
@@ -463,7 +473,7 @@ def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, ca
 
 
 def test_environment_flags_set_every_run_s_env_kwargs_and_label():
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     assert reproduce_paper.env_settings(None, None) == ({}, "")
     assert reproduce_paper.env_settings(0.0, 128) == ({"wrong_terminate_reward": 0.0, "resolution": 128}, "-wrong0-res128")
     assert reproduce_paper.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
@@ -471,7 +481,7 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
 
 @pytest.mark.parametrize("resolution", ["90", "32"])
 def test_a_resolution_the_policy_or_the_targets_cannot_take_is_refused(monkeypatch, capsys, resolution):
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--resolution", resolution])
     with pytest.raises(SystemExit):
         reproduce_paper.main()
@@ -480,7 +490,7 @@ def test_a_resolution_the_policy_or_the_targets_cannot_take_is_refused(monkeypat
 
 
 def test_hyperparameter_overrides_label_their_runs():
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     label = reproduce_paper.hyperparameter_label({"learning_rate_decay_frames": 1e6, "ent_coef": 0.01, "n_steps": 5})
     assert label == "-learning_rate_decay_frames1e6-ent_coef0.01-n_steps5"
     assert reproduce_paper.hyperparameter_label({}) == ""
@@ -489,7 +499,7 @@ def test_hyperparameter_overrides_label_their_runs():
 
 
 def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     own = {"ours": {"aux_weights": {"attention_reconstruction": 0.1}}, "a2c_vn": {"aux_weights": {"reconstruction": 1.0}}}
     overrides = reproduce_paper.method_overrides(("ours", "a2c_vn", "paac"), {"ent_coef": 0.01}, own)
     assert overrides == {"ours": {"ent_coef": 0.01, **own["ours"]}, "a2c_vn": {"ent_coef": 0.01, **own["a2c_vn"]},
@@ -527,7 +537,7 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
     ],
 )
 def test_bad_hyperparameter_overrides_are_refused_with_one_error(monkeypatch, capsys, argv, messages):
-    reproduce_paper = reproduce_paper_script()
+    reproduce_paper = benchmark_script()
     monkeypatch.setattr("sys.argv", ["reproduce_paper.py", *argv])
     with pytest.raises(SystemExit):
         reproduce_paper.main()
