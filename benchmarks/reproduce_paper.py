@@ -428,9 +428,10 @@ def hyperparameter_label(overrides: dict) -> str:
     return "".join(f"-{key}{text(value)}" for key, value in overrides.items())
 
 
-def env_settings(wrong_terminate_reward: float | None, resolution: int | None) -> tuple[dict, str]:
+def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
+                 distinct_goals: bool = False) -> tuple[dict, str]:
     """The environment keywords of every run (training and evaluation) that the flags set, and
-    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``); none by default."""
+    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``, ``-distinct``); none by default."""
     env_kwargs, suffix = {}, ""
     if wrong_terminate_reward is not None:
         env_kwargs["wrong_terminate_reward"] = wrong_terminate_reward
@@ -438,6 +439,9 @@ def env_settings(wrong_terminate_reward: float | None, resolution: int | None) -
     if resolution is not None:
         env_kwargs["resolution"] = resolution
         suffix += f"-res{resolution}"
+    if distinct_goals:
+        env_kwargs["distinct_goals"] = True
+        suffix += "-distinct"
     return env_kwargs, suffix
 
 
@@ -478,6 +482,10 @@ def main() -> None:
     parser.add_argument("--resolution", type=int,
                         help="image side in pixels of both environments, for training and evaluation (default 84; a "
                              "multiple of 4, the pooling of the regression targets); runs are labelled <method>...-res<R>")
+    parser.add_argument("--distinct-goals", action="store_true",
+                        help="VisNav-Real-v0 only: goals only among the goal states whose views are distinct "
+                             "(sb3_aux.envs.dataset_env.view_confusion 0), for training and evaluation; runs are "
+                             "labelled <method>...-distinct")
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
@@ -573,7 +581,9 @@ def main() -> None:
     if taken:
         parser.error(f"{taken} are set by --curriculum, --gated-curriculum or --learning-starts: give them there, "
                      "not in --hyperparams or --method-hyperparams")
-    env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution)
+    if args.distinct_goals and set(args.envs) != {"VisNav-Real-v0"}:
+        parser.error("--distinct-goals is an option of VisNav-Real-v0's goals: give --envs VisNav-Real-v0 alone")
+    env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals)
     labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
               for method, own in overrides.items()}
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()

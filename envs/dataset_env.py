@@ -59,6 +59,16 @@ class PreparedDataset:
     (every env of a process shares them, instead of each repeating the searches)."""
 
     @functools.cached_property
+    def view_confusion(self) -> np.ndarray:
+        """(S,) :func:`view_confusion` of this dataset (computed on first use, seconds for thousands of images)."""
+        return view_confusion(self)
+
+    @functools.cached_property
+    def distinct_goal_states(self) -> np.ndarray:
+        """The goal states none of whose images :func:`view_confusion` finds nearer to a wrong place."""
+        return _read_only(self.goal_states[self.view_confusion[self.goal_states] == 0.0])
+
+    @functools.cached_property
     def images_hwc(self) -> np.ndarray:
         """(N, R, R, 3) uint8: the layout opencv augments in (built on first use)."""
         return _read_only(np.ascontiguousarray(self.images.transpose(0, 2, 3, 1)))
@@ -169,6 +179,9 @@ class DatasetNavEnv(LatticeNavEnv):
     :param wrong_terminate_reward: reward of a terminate away from the goal, in [-1, 0]
         (the paper's -0.1; A2C-VN used 0).
     :param verbose: 1 prints which dataset is used (once per process and file), 0 is silent.
+    :param distinct_goals: draw goals only among the goal states whose stored images are each
+        nearest in pixels to a view of their own success region (:func:`view_confusion` 0), not
+        among every state facing a wall or edge; training and evaluation alike.
     """
 
     def __init__(
@@ -180,10 +193,13 @@ class DatasetNavEnv(LatticeNavEnv):
         render_mode: str | None = None,
         verbose: int = 1,
         wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
+        distinct_goals: bool = False,
     ):
         super().__init__(
             resolution=resolution, complexity=complexity, render_mode=render_mode, wrong_terminate_reward=wrong_terminate_reward
         )
+        if not isinstance(distinct_goals, (bool, np.bool_)):
+            raise ValueError(f"distinct_goals must be True or False, got {distinct_goals!r}.")
         if dataset_path is None:
             from sb3_aux.envs.dataset_tools import default_dataset_path  # imports pybullet: only when needed
 
@@ -195,7 +211,11 @@ class DatasetNavEnv(LatticeNavEnv):
         self.augment = bool(augment)
         self._data = prepared_dataset(path, self.resolution)
         self.graph = self._data.graph
-        self.goal_candidates = self._data.goal_states
+        self.distinct_goals = bool(distinct_goals)
+        self.goal_candidates = self._data.distinct_goal_states if self.distinct_goals else self._data.goal_states
+        if self.goal_candidates.size == 0:
+            raise ValueError(f"Dataset {path} has no goal state whose views are all distinct (nearest in pixels to "
+                             "their own success region); use distinct_goals=False.")
         self._file = self._stored_augmentations = None
         self._map: tuple[np.ndarray, MapFrame] | None = None
         if self.augment:

@@ -76,3 +76,20 @@ def write_a2cvn_file(path: Path, augmented_copies: int = 0) -> Path:
             file[f"{RESOLUTION}x{RESOLUTION}/augmented_images"] = augmented
             file[f"{RESOLUTION}x{RESOLUTION}/augmented_depths"] = np.repeat(depths[:, None], augmented_copies, axis=1)
     return path
+
+
+def confuse_one_goal(path: Path) -> tuple[int, int]:
+    """Overwrite, in the compiled file at ``path``, the one stored image of a goal state whose views
+    are distinct with the first image of the farthest state facing another way; returns (that goal
+    state, the far state). Its view is then nearest in pixels to a wrong place."""
+    from sb3_aux.envs.dataset_env import prepared_dataset
+
+    data = prepared_dataset(path, RESOLUTION)
+    goal = next(int(g) for g in data.goal_states if len(data.slot_images[g]) == 1 and data.view_confusion[g] == 0.0)
+    states = np.arange(data.graph.n_states)
+    distances = np.hypot(*(data.graph.positions(states) - data.graph.positions(goal)).T)
+    far = int(np.argmax(np.where(states % 4 != goal % 4, distances, -1.0)))
+    with h5py.File(path, "r+") as file:
+        images = file[f"{RESOLUTION}x{RESOLUTION}/images"]
+        images[data.slot_images[goal][0]] = images[data.slot_images[far][0]]
+    return goal, far

@@ -9,9 +9,11 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from dataset_helpers import (
+    confuse_one_goal,
     A2CVN_OFFSET,
     EMPTY_CELL,
     PARTIAL_CELL,
+    RESOLUTION,
     decode_view,
     depth_metres,
     images_per_slot,
@@ -25,7 +27,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 import sb3_aux  # noqa: F401  (registers the environment IDs)
 from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
-from sb3_aux.envs.dataset_env import DatasetNavEnv
+from sb3_aux.envs.dataset_env import DatasetNavEnv, prepared_dataset
 from sb3_aux.envs.lattice import BACKWARD, FORWARD, HEADING_STEPS, TERMINATE, TURN_LEFT, TURN_RIGHT, GoalDistances
 
 
@@ -129,6 +131,23 @@ def test_terminate_succeeds_within_0_3_m_with_the_goal_heading(env, cell, headin
     _, reward, terminated, _, info = env.step(TERMINATE)
     assert terminated and info["success"] is success and info["is_success"] is success
     assert reward == (1.0 if success else -0.1)
+
+
+def test_distinct_goals_leave_out_a_goal_whose_view_matches_a_wrong_place(tmp_path):
+    path = write_a2cvn_file(tmp_path / "confused.hdf5").resolve()
+    goal, _ = confuse_one_goal(path)
+    every = DatasetNavEnv(path, augment=False, verbose=0)
+    distinct = DatasetNavEnv(path, augment=False, verbose=0, distinct_goals=True)
+    confusion = prepared_dataset(path, RESOLUTION).view_confusion
+    assert goal in every.goal_candidates and goal not in distinct.goal_candidates
+    assert set(distinct.goal_candidates) == {int(g) for g in every.goal_candidates if confusion[g] == 0.0}
+    drawn = set()
+    for seed in range(60):
+        distinct.reset(seed=seed)
+        drawn.add(distinct.goal_state)
+    assert drawn <= set(distinct.goal_candidates) and len(drawn) > 1
+    with pytest.raises(ValueError, match="distinct_goals must be True or False, got 'yes'"):
+        DatasetNavEnv(path, augment=False, verbose=0, distinct_goals="yes")
 
 
 def test_wrong_terminate_reward_is_configurable_and_checked(a2cvn_file):

@@ -6,10 +6,9 @@ import importlib.metadata
 import time
 
 import cv2
-import h5py
 import numpy as np
 import pytest
-from dataset_helpers import RESOLUTION, write_a2cvn_file
+from dataset_helpers import RESOLUTION, confuse_one_goal, write_a2cvn_file
 
 from sb3_aux.cli import main as cli_main
 from sb3_aux.envs.agents import ShortestPathAgent
@@ -138,13 +137,7 @@ def test_info_summarises_and_saves_pictures(tmp_path):
 def test_view_confusion_finds_a_goal_view_copied_from_a_wrong_place(tmp_path):
     path = write_a2cvn_file(tmp_path / "a2cvn.hdf5").resolve()
     data = prepared_dataset(path, RESOLUTION)
-    before = view_confusion(data)
-    goal = next(int(g) for g in data.goal_states if len(data.slot_images[g]) == 1 and before[g] == 0.0)
-    distances = np.hypot(*(data.graph.positions(np.arange(data.graph.n_states)) - data.graph.positions(goal)).T)
-    far = int(np.argmax(np.where(np.arange(data.graph.n_states) % 4 != goal % 4, distances, -1.0)))
-    with h5py.File(path, "r+") as file:
-        images = file[f"{RESOLUTION}x{RESOLUTION}/images"]
-        images[data.slot_images[goal][0]] = images[data.slot_images[far][0]]
+    goal, far = confuse_one_goal(path)
     after = view_confusion(prepared_dataset(path, RESOLUTION))
     assert after[goal] == 1.0
     assert after[far] == pytest.approx(1 / len(data.slot_images[far]))

@@ -477,6 +477,16 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
     assert reproduce_paper.env_settings(None, None) == ({}, "")
     assert reproduce_paper.env_settings(0.0, 128) == ({"wrong_terminate_reward": 0.0, "resolution": 128}, "-wrong0-res128")
     assert reproduce_paper.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
+    assert reproduce_paper.env_settings(0.0, None, distinct_goals=True) == (
+        {"wrong_terminate_reward": 0.0, "distinct_goals": True}, "-wrong0-distinct")
+
+
+def test_distinct_goals_are_refused_for_the_houses(monkeypatch, capsys):
+    reproduce_paper = benchmark_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--distinct-goals", "--envs", "VisNav-Real-v0", "VisNav-House-v0"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert "--distinct-goals is an option of VisNav-Real-v0's goals" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("resolution", ["90", "32"])
