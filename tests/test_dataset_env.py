@@ -6,6 +6,7 @@ import copy
 import warnings
 
 import gymnasium as gym
+import h5py
 import numpy as np
 import pytest
 from dataset_helpers import (
@@ -148,6 +149,11 @@ def test_distinct_goals_leave_out_a_goal_whose_view_matches_a_wrong_place(tmp_pa
     assert drawn <= set(distinct.goal_candidates) and len(drawn) > 1
     with pytest.raises(ValueError, match="distinct_goals must be True or False, got 'yes'"):
         DatasetNavEnv(path, augment=False, verbose=0, distinct_goals="yes")
+    with h5py.File(path, "r+") as file:  # every view alike: no goal's view is nearest to its own region
+        file[f"{RESOLUTION}x{RESOLUTION}/images"][...] = 128
+    with pytest.raises(ValueError, match="has no goal state whose views are all distinct"):
+        DatasetNavEnv(path, augment=False, verbose=0, distinct_goals=True)
+    DatasetNavEnv(path, augment=False, verbose=0)  # every goal is still a goal without the option
 
 
 def test_wrong_terminate_reward_is_configurable_and_checked(a2cvn_file):
