@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 79 runs of 300k-1M frames, about 110 core-hours on this project's CPU machines by the run
+That is 81 runs of 300k-1M frames, about 111 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -62,9 +62,17 @@ HOUSE_TAU05_1M_OURS_RECONSTRUCTION = ours_attention_reconstruction("0.1")
 HOUSE_TAU05_1M_RECONSTRUCTION = (*HOUSE_TAU05_1M_OURS_RECONSTRUCTION,
                                  "--method-hyperparams", "a2c_vn", "aux_weights:{'reconstruction': 1.0}")
 HOUSE_TAU05_300K_128PX = (*house_tau05_throughout(300_000), "--wrong-terminate-reward", "0", "--resolution", "128")
-REAL_TAU01_1M = ("--envs", "VisNav-Real-v0", "--frames", "1000000", "--curriculum", "0.1", "1000000",
-                 "--wrong-terminate-reward", "0", "--late-frames", "100000", "--success-thresholds", "0.8", "0.5", "0.3",
-                 "--threshold-window", "500", "--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.1")
+
+
+def real_tau01_throughout(frames: int) -> tuple[str, ...]:
+    """VisNav-Real-v0 with tau held at 0.1 for all ``frames``, A2C-VN's reward, checkpoints read at tau 0.1."""
+    return ("--envs", "VisNav-Real-v0", "--frames", str(frames), "--curriculum", "0.1", str(frames),
+            "--wrong-terminate-reward", "0", "--late-frames", "100000", "--success-thresholds", "0.8", "0.5", "0.3",
+            "--threshold-window", "500", "--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.1")
+
+
+REAL_TAU01_1M = real_tau01_throughout(1_000_000)
+REAL_TAU01_500K_DISTINCT_GOALS = (*real_tau01_throughout(500_000), "--distinct-goals")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -186,6 +194,8 @@ SECTIONS = (
     Section("housetau05-1m-s3", "runs/house-tau05", ("ours",), (1, 2, 3), HOUSE_TAU05_1M,
             records="docs/results/runs/house-tau05", groups=((("ours",), (3,)),)),
     Section("realtau01-1m", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_1M,
+            records="docs/results/runs/real-tau01"),
+    Section("realtau01-distinct", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_500K_DISTINCT_GOALS,
             records="docs/results/runs/real-tau01"),
 )
 

@@ -61,8 +61,18 @@ FRAMES = {"VisNav-Real-v0": 1_000_000, "VisNav-House-v0": 1_000_000}
 """Default frames per run: the least issue 6 asks for on 2 CPU cores (the paper: 1e7 and 8e6)."""
 EVALUATION_ENV_KWARGS = {"VisNav-Real-v0": {}, "VisNav-House-v0": {"house_split": "evaluation"}}
 """Evaluation settings per environment: the houses are evaluated on houses 0-99, never trained on."""
+TASK_LIST_ENV_KWARGS = ("distinct_goals",)
+"""The run environment keywords that change the fixed task list itself, which the reference agents
+then play too; the others (rewards, image size) leave the references' episodes as they are."""
 SUCCESS_THRESHOLDS = (0.8,)
 """Training success rates whose first frame is tabulated: the paper's speed claim is about 0.8."""
+
+
+def reference_env_kwargs(env_id: str, plan: runs.Plan) -> dict:
+    """The environment keywords of the shortest-path and random rows beside ``plan``'s runs."""
+    return {**EVALUATION_ENV_KWARGS[env_id], **{key: value for key, value in plan.env_kwargs.items()
+                                                if key in TASK_LIST_ENV_KWARGS}}
+
 
 
 def markdown_table(table: pd.DataFrame, digits: int = 3, column_digits: Mapping[str, int] | None = None) -> str:
@@ -207,7 +217,7 @@ def archive(by_method: dict[str, list[runs.Run]], plan: runs.Plan, env_id: str, 
     for group in by_method.values():
         for run in group:
             runs.archive_run(run, destination)
-    name = evaluation_name(plan.eval_episodes, plan.eval_seed, EVALUATION_ENV_KWARGS[env_id], plan.eval_envs)
+    name = evaluation_name(plan.eval_episodes, plan.eval_seed, reference_env_kwargs(env_id, plan), plan.eval_envs)
     for source, copy in zip(reference_paths(plan.log_root, env_id, name).values(),
                             reference_paths(destination, env_id, name).values()):
         copy.parent.mkdir(parents=True, exist_ok=True)
@@ -264,7 +274,8 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
                                    for run in group]
         for m, group in trained.items()
     }
-    results.update(cached_references(plan.log_root, env_id, plan.eval_episodes, plan.eval_seed, evaluation_kwargs, plan.eval_envs))
+    results.update(cached_references(plan.log_root, env_id, plan.eval_episodes, plan.eval_seed,
+                                     reference_env_kwargs(env_id, plan), plan.eval_envs))
     table = runs.metrics_table(results)
     table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
     lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import importlib.util
 import json
@@ -479,6 +480,12 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
     assert reproduce_paper.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
     assert reproduce_paper.env_settings(0.0, None, distinct_goals=True) == (
         {"wrong_terminate_reward": 0.0, "distinct_goals": True}, "-wrong0-distinct")
+    # The reference rows play the runs' task list: distinct goals change it, a reward does not.
+    plan = runs.Plan(log_root=Path("logs"), seeds=(1,), frames=FRAMES, hyperparams={}, eval_episodes=3,
+                     env_kwargs={"wrong_terminate_reward": 0.0, "distinct_goals": True})
+    assert reproduce_paper.reference_env_kwargs(REAL, plan) == {"distinct_goals": True}
+    assert reproduce_paper.reference_env_kwargs(HOUSE, dataclasses.replace(plan, env_kwargs={"resolution": 48})) == {
+        "house_split": "evaluation"}
 
 
 def test_distinct_goals_are_refused_for_the_houses(monkeypatch, capsys):
