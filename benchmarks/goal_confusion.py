@@ -19,7 +19,7 @@ import gymnasium as gym
 import numpy as np
 
 import sb3_aux  # noqa: F401 - registers the environments
-from sb3_aux.envs.dataset_env import DatasetNavEnv, prepared_dataset, view_confusion
+from sb3_aux.envs.dataset_env import DatasetNavEnv, prepared_dataset
 from sb3_aux.runs import Run, evaluate_run
 
 
@@ -29,7 +29,7 @@ def confusion_lines(run: Run, complexity: float, n_episodes: int, checkpoint: in
     env = gym.make(run.env_id, **{**run.env_kwargs, "complexity": complexity}).unwrapped
     if not isinstance(env, DatasetNavEnv):
         raise ValueError(f"{run.path} trained on {run.env_id}; goal confusion is defined for dataset environments")
-    confusion = view_confusion(prepared_dataset(env.dataset_path, env.resolution))
+    confusion = prepared_dataset(env.dataset_path, env.resolution).view_confusion
     metrics = evaluate_run(run, n_episodes, 0, {"complexity": complexity}, n_envs=n_envs, checkpoint=checkpoint)
     successes_by_goal: dict[int, list[bool]] = defaultdict(list)
     for episode in metrics.episodes:

@@ -74,7 +74,6 @@ def reference_env_kwargs(env_id: str, plan: runs.Plan) -> dict:
                                                 if key in TASK_LIST_ENV_KWARGS}}
 
 
-
 def markdown_table(table: pd.DataFrame, digits: int = 3, column_digits: Mapping[str, int] | None = None) -> str:
     """A GitHub markdown table of a DataFrame (index as the first column); floats to ``digits``
     decimals, or to ``column_digits[column]``."""

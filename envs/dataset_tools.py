@@ -16,7 +16,7 @@ from filelock import FileLock
 from tqdm.auto import tqdm
 
 from sb3_aux.envs.cache import cache_dir, source_digest
-from sb3_aux.envs.dataset_env import coverage_map, prepared_dataset, view_confusion
+from sb3_aux.envs.dataset_env import coverage_map, prepared_dataset
 from sb3_aux.envs.dataset_format import (
     NavDataset,
     check_writable,
@@ -238,7 +238,7 @@ def _contact_sheet(data: NavDataset, max_cells: int = 6) -> np.ndarray:
 def _confusable_views(path: Path, resolution: int) -> tuple[float, float]:
     """:attr:`DatasetSummary.confusable_views` of the compiled file at ``path``."""
     prepared = prepared_dataset(path.resolve(), resolution)
-    confusion = view_confusion(prepared)
+    confusion = prepared.view_confusion
     images = np.array([len(indices) for indices in prepared.slot_images])
     is_goal = np.zeros(len(confusion), dtype=bool)
     is_goal[prepared.goal_states] = True
