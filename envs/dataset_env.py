@@ -146,7 +146,8 @@ def view_confusion(data: PreparedDataset, rows_per_block: int = 512) -> np.ndarr
     than like its own success region: A2C-VN picks wall-facing goals as distinctive views, which a
     plain wall can make them not be. ``rows_per_block`` images are compared with all at a time.
     """
-    pixels = data.images.reshape(len(data.images), -1).astype(np.float32) / 255.0
+    pixels = data.images.reshape(len(data.images), -1).astype(np.float32)
+    pixels /= 255.0  # in place: one float copy of every image, not two
     squares = (pixels**2).sum(axis=1)
     nearest = np.empty(len(pixels), dtype=np.int64)
     for begin in range(0, len(pixels), rows_per_block):
