@@ -439,9 +439,10 @@ def hyperparameter_label(overrides: dict) -> str:
 
 
 def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
-                 distinct_goals: bool = False) -> tuple[dict, str]:
+                 distinct_goals: bool = False, augment: bool = True) -> tuple[dict, str]:
     """The environment keywords of every run (training and evaluation) that the flags set, and
-    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``, ``-distinct``); none by default."""
+    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``, ``-distinct``, ``-noaug``);
+    none by default."""
     env_kwargs, suffix = {}, ""
     if wrong_terminate_reward is not None:
         env_kwargs["wrong_terminate_reward"] = wrong_terminate_reward
@@ -452,6 +453,9 @@ def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
     if distinct_goals:
         env_kwargs["distinct_goals"] = True
         suffix += "-distinct"
+    if not augment:
+        env_kwargs["augment"] = False
+        suffix += "-noaug"
     return env_kwargs, suffix
 
 
@@ -496,6 +500,10 @@ def main() -> None:
                         help="VisNav-Real-v0 only: goals only among the goal states whose views are distinct "
                              "(sb3_aux.envs.dataset_env.view_confusion 0), for training and evaluation; runs are "
                              "labelled <method>...-distinct")
+    parser.add_argument("--no-augmentation", action="store_true",
+                        help="VisNav-Real-v0 only: show the stored images as captured, without A2C-VN's crop, "
+                             "contrast, brightness and noise (the environment's augment=False), for training and "
+                             "evaluation; runs are labelled <method>...-noaug")
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
@@ -593,7 +601,11 @@ def main() -> None:
                      "not in --hyperparams or --method-hyperparams")
     if args.distinct_goals and set(args.envs) != {"VisNav-Real-v0"}:
         parser.error("--distinct-goals is an option of VisNav-Real-v0's goals: give --envs VisNav-Real-v0 alone")
-    env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals)
+    if args.no_augmentation and set(args.envs) != {"VisNav-Real-v0"}:
+        parser.error("--no-augmentation is an option of VisNav-Real-v0's stored images (the houses render theirs "
+                     "unaugmented): give --envs VisNav-Real-v0 alone")
+    env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
+                                          augment=not args.no_augmentation)
     labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
               for method, own in overrides.items()}
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()

@@ -480,6 +480,8 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
     assert reproduce_paper.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
     assert reproduce_paper.env_settings(0.0, None, distinct_goals=True) == (
         {"wrong_terminate_reward": 0.0, "distinct_goals": True}, "-wrong0-distinct")
+    assert reproduce_paper.env_settings(0.0, None, distinct_goals=True, augment=False) == (
+        {"wrong_terminate_reward": 0.0, "distinct_goals": True, "augment": False}, "-wrong0-distinct-noaug")
     # The reference rows play the runs' task list: distinct goals change it, a reward does not.
     plan = runs.Plan(log_root=Path("logs"), seeds=(1,), frames=FRAMES, hyperparams={}, eval_episodes=3,
                      env_kwargs={"wrong_terminate_reward": 0.0, "distinct_goals": True})
@@ -488,12 +490,14 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
         "house_split": "evaluation"}
 
 
-def test_distinct_goals_are_refused_for_the_houses(monkeypatch, capsys):
+@pytest.mark.parametrize("flag, message", [("--distinct-goals", "--distinct-goals is an option of VisNav-Real-v0's goals"),
+                                           ("--no-augmentation", "--no-augmentation is an option of VisNav-Real-v0's")])
+def test_dataset_only_flags_are_refused_for_the_houses(monkeypatch, capsys, flag, message):
     reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--distinct-goals", "--envs", "VisNav-Real-v0", "VisNav-House-v0"])
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", flag, "--envs", "VisNav-Real-v0", "VisNav-House-v0"])
     with pytest.raises(SystemExit):
         reproduce_paper.main()
-    assert "--distinct-goals is an option of VisNav-Real-v0's goals" in capsys.readouterr().err
+    assert message in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("resolution", ["90", "32"])
