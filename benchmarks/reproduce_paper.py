@@ -599,11 +599,11 @@ def main() -> None:
     if taken:
         parser.error(f"{taken} are set by --curriculum, --gated-curriculum or --learning-starts: give them there, "
                      "not in --hyperparams or --method-hyperparams")
-    if args.distinct_goals and set(args.envs) != {"VisNav-Real-v0"}:
-        parser.error("--distinct-goals is an option of VisNav-Real-v0's goals: give --envs VisNav-Real-v0 alone")
-    if args.no_augmentation and set(args.envs) != {"VisNav-Real-v0"}:
-        parser.error("--no-augmentation is an option of VisNav-Real-v0's stored images (the houses render theirs "
-                     "unaugmented): give --envs VisNav-Real-v0 alone")
+    dataset_only = {"--distinct-goals": (args.distinct_goals, "goals"),
+                    "--no-augmentation": (args.no_augmentation, "stored images (the houses render theirs unaugmented)")}
+    for flag, (given, what) in dataset_only.items():
+        if given and set(args.envs) != {"VisNav-Real-v0"}:
+            parser.error(f"{flag} is an option of VisNav-Real-v0's {what}: give --envs VisNav-Real-v0 alone")
     env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
                                           augment=not args.no_augmentation)
     labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
