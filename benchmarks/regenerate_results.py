@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 86 runs of 300k-1M frames, about 115 core-hours on this project's CPU machines by the run
+That is 87 runs of 300k-1M frames, about 116 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -203,9 +203,9 @@ SECTIONS = (
     # realtau01-distinct with convs twice as wide (Nature-CNN-like 32 / 64 / 64 channels).
     Section("realtau01-wide", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_500K_DISTINCT_WIDE,
             records="docs/results/runs/real-tau01"),
-    # realtau01-distinct's second seed of A2C-VN, beside its first.
-    Section("realtau01-distinct-s2", "runs/real-tau01", ("a2c_vn",), (1, 2), REAL_TAU01_500K_DISTINCT_GOALS,
-            records="docs/results/runs/real-tau01", groups=((("a2c_vn",), (2,)),)),
+    # realtau01-distinct's second seeds, beside its first.
+    Section("realtau01-distinct-s2", "runs/real-tau01", ("ours", "a2c_vn"), (1, 2), REAL_TAU01_500K_DISTINCT_GOALS,
+            records="docs/results/runs/real-tau01", groups=((("a2c_vn",), (2,)), (("ours",), (2,)))),
     # realtau01-distinct with the stored images shown as captured, for training and evaluation.
     Section("realtau01-noaug", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_500K_DISTINCT_NO_AUGMENTATION,
             records="docs/results/runs/real-tau01"),
