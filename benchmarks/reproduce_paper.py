@@ -52,6 +52,7 @@ from sb3_aux import runs
 from sb3_aux.aux_tasks import resolve_aux_tasks
 from sb3_aux.common.torch_layers import TARGET_POOLING
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
+from sb3_aux.envs.augmentation import AugmentationConfig
 from sb3_aux.envs.nav_env import MIN_RESOLUTION
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS
 
@@ -97,8 +98,10 @@ def outcomes_table(outcomes: pd.DataFrame) -> str:
 
 
 def evaluation_name(n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> str:
-    """File name of one evaluation's episodes: everything its episodes depend on."""
-    settings = "-".join(f"{key}={value}" for key, value in sorted(env_kwargs.items()))
+    """File name of one evaluation's episodes: everything its episodes depend on (a dict of
+    settings, e.g. ``augmentation``, as in run labels: ``augmentation_max_crop0.05``)."""
+    settings = "-".join(hyperparameter_label({key: value})[1:] if isinstance(value, dict) else f"{key}={value}"
+                        for key, value in sorted(env_kwargs.items()))
     batch = f"_envs{n_envs}" if n_envs > 1 else ""  # a stochastic policy's samples depend on the batch
     return f"evaluation_n{n_episodes}_seed{seed}{batch}{'_' + settings if settings else ''}.csv"
 
@@ -343,12 +346,20 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
 class HyperparamsAction(StoreDict):
     """rl-zoo3's ``KEY:VALUE`` parsing (VALUE a Python expression), with one clear error for a bad VALUE."""
 
+    example = "learning_rate_decay_frames:1e6 ent_coef:0.01"
+
     def __call__(self, parser, namespace, values, option_string=None):
         try:
             super().__call__(parser, namespace, values, option_string)
         except Exception as error:  # eval() of a user's text can raise anything
             parser.error(f"{option_string} takes KEY:VALUE pairs whose VALUE is a Python expression "
-                         f"(learning_rate_decay_frames:1e6, ent_coef:0.01); {values} gives {error!r}")
+                         f"({self.example}); {values} gives {error!r}")
+
+
+class AugmentationAction(HyperparamsAction):
+    """``KEY:VALUE`` fields of :class:`~sb3_aux.envs.augmentation.AugmentationConfig`."""
+
+    example = "max_crop:0.05 'contrast:(0.9, 1.1)'"
 
 
 class PerMethodAction(argparse.Action):
@@ -430,19 +441,23 @@ def hyperparameter_label(overrides: dict) -> str:
     """The run-label suffix of ``--hyperparams`` overrides, ``-<key><value>`` each in the given order
     (``{"learning_rate_decay_frames": 1e6}``: ``-learning_rate_decay_frames1e6``); a dict value gives
     ``_<key><value>`` per entry (``{"aux_weights": {"depth_prediction": 0.2}}``:
-    ``-aux_weights_depth_prediction0.2``)."""
+    ``-aux_weights_depth_prediction0.2``) and a range ``<low>to<high>``."""
     def text(value: object) -> str:
         if isinstance(value, dict):
             return "".join(f"_{key}{text(entry)}" for key, entry in value.items())
+        if isinstance(value, (list, tuple)):
+            return "to".join(text(entry) for entry in value)
         return f"{value:g}".replace("e+0", "e").replace("e+", "e") if isinstance(value, float) else str(value)
     return "".join(f"-{key}{text(value)}" for key, value in overrides.items())
 
 
 def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
-                 distinct_goals: bool = False, augment: bool = True) -> tuple[dict, str]:
+                 distinct_goals: bool = False, augment: bool = True,
+                 augmentation: Mapping | None = None) -> tuple[dict, str]:
     """The environment keywords of every run (training and evaluation) that the flags set, and
-    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``, ``-distinct``, ``-noaug``);
-    none by default."""
+    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``, ``-distinct``, ``-noaug``,
+    ``-aug_<field><value>``); none by default. ``augmentation``'s ranges become lists, as a
+    run's args.yml gives them back."""
     env_kwargs, suffix = {}, ""
     if wrong_terminate_reward is not None:
         env_kwargs["wrong_terminate_reward"] = wrong_terminate_reward
@@ -456,6 +471,10 @@ def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
     if not augment:
         env_kwargs["augment"] = False
         suffix += "-noaug"
+    if augmentation:
+        env_kwargs["augmentation"] = {key: list(value) if isinstance(value, tuple) else value
+                                      for key, value in augmentation.items()}
+        suffix += hyperparameter_label({"aug": augmentation})
     return env_kwargs, suffix
 
 
@@ -504,6 +523,10 @@ def main() -> None:
                         help="VisNav-Real-v0 only: show the stored images as captured, without A2C-VN's crop, "
                              "contrast, brightness and noise (the environment's augment=False), for training and "
                              "evaluation; runs are labelled <method>...-noaug")
+    parser.add_argument("--augmentation", nargs="+", action=AugmentationAction, default={}, metavar="KEY:VALUE",
+                        help="VisNav-Real-v0 only: ranges of the augmentation, for training and evaluation (fields of "
+                             "sb3_aux.envs.augmentation.AugmentationConfig, e.g. max_crop:0.05 for a crop of at most "
+                             "5%% per side; the rest keep A2C-VN's); runs are labelled <method>...-aug_<field><value>")
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
@@ -600,12 +623,19 @@ def main() -> None:
         parser.error(f"{taken} are set by --curriculum, --gated-curriculum or --learning-starts: give them there, "
                      "not in --hyperparams or --method-hyperparams")
     dataset_only = {"--distinct-goals": (args.distinct_goals, "goals"),
-                    "--no-augmentation": (args.no_augmentation, "stored images (the houses render theirs unaugmented)")}
+                    "--no-augmentation": (args.no_augmentation, "stored images (the houses render theirs unaugmented)"),
+                    "--augmentation": (args.augmentation, "augmented images (the houses render theirs unaugmented)")}
     for flag, (given, what) in dataset_only.items():
         if given and set(args.envs) != {"VisNav-Real-v0"}:
             parser.error(f"{flag} is an option of VisNav-Real-v0's {what}: give --envs VisNav-Real-v0 alone")
+    if args.augmentation and args.no_augmentation:
+        parser.error("--augmentation sets the ranges of augmented images and --no-augmentation shows none: give one")
+    try:
+        AugmentationConfig.from_fields(args.augmentation)
+    except (TypeError, ValueError) as error:
+        parser.error(f"--augmentation: {error}")
     env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
-                                          augment=not args.no_augmentation)
+                                          augment=not args.no_augmentation, augmentation=args.augmentation)
     labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
               for method, own in overrides.items()}
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()

@@ -12,8 +12,8 @@ keeps the per-step cost at a window lookup instead of ~20,000 Gaussian draws.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
-from dataclasses import dataclass
 
 import cv2
 import numpy as np
@@ -23,7 +23,7 @@ _NOISE_MARGIN = 8
 """Noise fields are this many pixels larger than the image, so a random window varies them."""
 
 
-@dataclass(frozen=True)
+@dataclasses.dataclass(frozen=True)
 class AugmentationConfig:
     """Ranges of the random augmentation (defaults: A2C-VN's)."""
 
@@ -37,6 +37,34 @@ class AugmentationConfig:
     max_noise_std: float = 0.01 * 255
     depth_multiply: tuple[float, float] = (0.9, 1.1)
     """Depth scale factor (A2C-VN multiplied depth too; the range is not published)."""
+
+    def __post_init__(self) -> None:
+        problems = []
+        if not (isinstance(self.max_crop, (int, float)) and 0.0 <= self.max_crop < 0.5):
+            problems.append(f"max_crop must be a fraction in [0, 0.5) (two sides are cut), got {self.max_crop!r}")
+        for name in ("contrast", "brightness", "depth_multiply"):
+            low_high = getattr(self, name)
+            if not (isinstance(low_high, tuple) and len(low_high) == 2
+                    and all(isinstance(v, (int, float)) for v in low_high) and 0.0 < low_high[0] <= low_high[1]):
+                problems.append(f"{name} must be a pair (low, high) of factors with 0 < low <= high, got {low_high!r}")
+        if not (isinstance(self.per_channel_brightness_probability, (int, float))
+                and 0.0 <= self.per_channel_brightness_probability <= 1.0):
+            problems.append("per_channel_brightness_probability must be in [0, 1], got "
+                            f"{self.per_channel_brightness_probability!r}")
+        if not (isinstance(self.max_noise_std, (int, float)) and 0.0 <= self.max_noise_std <= 255.0):
+            problems.append(f"max_noise_std must be in [0, 255] (pixel levels), got {self.max_noise_std!r}")
+        if problems:
+            raise ValueError("Bad augmentation ranges: " + "; ".join(problems) + ".")
+
+    @classmethod
+    def from_fields(cls, fields: dict) -> AugmentationConfig:
+        """The config of a dict of some of its fields (the rest keep A2C-VN's); ranges may be lists,
+        as JSON and YAML give them (``{"max_crop": 0.05, "contrast": [0.9, 1.1]}``)."""
+        names = [field.name for field in dataclasses.fields(cls)]
+        unknown = sorted(set(fields) - set(names))
+        if unknown:
+            raise ValueError(f"Unknown augmentation field(s) {unknown}; the fields are {names}.")
+        return cls(**{name: tuple(value) if isinstance(value, list) else value for name, value in fields.items()})
 
 
 @functools.lru_cache(maxsize=8)

@@ -25,7 +25,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from sb3_aux.envs.augmentation import Augmenter
+from sb3_aux.envs.augmentation import AugmentationConfig, Augmenter
 from sb3_aux.envs.dataset_format import load_dataset, open_dataset_file, resolution_groups
 from sb3_aux.envs.house_map import MapFrame, draw_episode
 from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, GoalDistances, LatticeGraph
@@ -174,6 +174,9 @@ class DatasetNavEnv(LatticeNavEnv):
     :param dataset_path: compiled ``.hdf5`` file (A2C-VN's ``turtle_room_compiled.hdf5`` reads
         unchanged); ``None`` uses the bundled default dataset, built on first use.
     :param augment: show augmented images (stored ones when the file has them, else made on the fly).
+    :param augmentation: ranges of the augmentation made on the fly, an :class:`AugmentationConfig`
+        or a dict of some of its fields (``{"max_crop": 0.05}``; the rest keep A2C-VN's); ``None``:
+        A2C-VN's. Only with ``augment=True`` and a file that stores no augmented copies.
     :param resolution: image side R in pixels; a file without an ``RxR`` group is resized on load.
     :param complexity: curriculum bound in [0, 1] on the start-to-goal shortest path.
     :param render_mode: ``None`` or ``"rgb_array"``.
@@ -195,6 +198,7 @@ class DatasetNavEnv(LatticeNavEnv):
         verbose: int = 1,
         wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
         distinct_goals: bool = False,
+        augmentation: AugmentationConfig | dict | None = None,
     ):
         super().__init__(
             resolution=resolution, complexity=complexity, render_mode=render_mode, wrong_terminate_reward=wrong_terminate_reward
@@ -219,9 +223,22 @@ class DatasetNavEnv(LatticeNavEnv):
                              "their own success region); use distinct_goals=False.")
         self._file = self._stored_augmentations = None
         self._map: tuple[np.ndarray, MapFrame] | None = None
+        if augmentation is not None and not self.augment:
+            raise ValueError("augmentation sets the ranges of augmented images, but augment=False shows the stored "
+                             "ones as captured; give augment=True or leave augmentation out.")
+        if isinstance(augmentation, dict):
+            augmentation = AugmentationConfig.from_fields(augmentation)
+        elif not isinstance(augmentation, (AugmentationConfig, type(None))):
+            raise ValueError(f"augmentation must be an AugmentationConfig, a dict of its fields or None, got "
+                             f"{augmentation!r}.")
         if self.augment:
             self._open_stored_augmentations()
-            self._augmenter = Augmenter(self.resolution, self.resolution)
+            if augmentation is not None and self._stored_augmentations is not None:
+                self.close()
+                raise ValueError(f"Dataset {path} stores its own augmented copies, which are shown as they are: "
+                                 "augmentation (the ranges of augmentation made on the fly) cannot apply to them; "
+                                 "leave it out, or use a file without augmented_images.")
+            self._augmenter = Augmenter(self.resolution, self.resolution, augmentation or AugmentationConfig())
         if verbose and str(path) not in _announced:
             _announced.add(str(path))
             data = self._data

@@ -18,6 +18,7 @@ from dataset_helpers import (
     decode_view,
     depth_metres,
     images_per_slot,
+    slot_colour,
     write_a2cvn_file,
 )
 from gymnasium.utils.env_checker import check_env as gym_check_env
@@ -275,6 +276,44 @@ def test_on_the_fly_augmentation_changes_views_within_the_spaces(a2cvn_file):
     stored = plain.reset(seed=0, options={"start_state": env.state})[0]["image"]
     assert not np.array_equal(observation["image"], stored)
     assert np.abs(observation["depth"] - depth_metres(x, y, r)).max() <= 0.1 * depth_metres(x, y, r) + 1e-6
+
+
+IDENTITY_AUGMENTATION = {"max_crop": 0.0, "contrast": [1, 1], "brightness": [1, 1], "max_noise_std": 0.0,
+                         "depth_multiply": [1, 1]}
+
+
+@pytest.mark.parametrize("brightness", [1.0, 1.2])
+def test_augmentation_ranges_set_the_views_made_on_the_fly(a2cvn_file, brightness):
+    # One brightness factor for all channels, nothing else: each view is its stored image times it.
+    env = gym.make("VisNav-Real-v0", dataset_path=a2cvn_file, verbose=0, augmentation={
+        **IDENTITY_AUGMENTATION, "brightness": [brightness, brightness], "per_channel_brightness_probability": 0.0})
+    observation, _ = env.reset(seed=0)
+    for action in [TURN_LEFT, FORWARD, TURN_RIGHT, BACKWARD] * 5:
+        (x, y), r = env.unwrapped.graph.cell_and_heading(env.unwrapped.state)
+        stored = [np.multiply(slot_colour(x, y, r, k), brightness).round().clip(0, 255)
+                  for k in range(images_per_slot(x, y, r))]
+        assert any(np.array_equal(observation["image"], np.broadcast_to(np.reshape(colour, (3, 1, 1)), (3, RESOLUTION, RESOLUTION)))
+                   for colour in stored)
+        np.testing.assert_allclose(observation["depth"], depth_metres(x, y, r), rtol=1e-6)
+        observation, *_ = env.step(action)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"augmentation": {"max_cropping": 0.05}}, r"Unknown augmentation field\(s\) \['max_cropping'\]; the fields are"),
+    ({"augmentation": {"max_crop": 0.6}}, r"max_crop must be a fraction in \[0, 0.5\)"),
+    ({"augmentation": {"contrast": [1.5, 0.75]}}, r"contrast must be a pair \(low, high\) of factors with 0 < low <= high"),
+    ({"augmentation": {"max_crop": 0.05}, "augment": False}, "augment=False shows the stored ones as captured"),
+    ({"augmentation": "weak"}, "augmentation must be an AugmentationConfig, a dict of its fields or None"),
+])
+def test_bad_augmentation_is_refused(a2cvn_file, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        DatasetNavEnv(a2cvn_file, verbose=0, **kwargs)
+
+
+def test_augmentation_is_refused_for_stored_augmented_copies(tmp_path):
+    path = write_a2cvn_file(tmp_path / "augmented.hdf5", augmented_copies=2)
+    with pytest.raises(ValueError, match="stores its own augmented copies, which are shown as they are"):
+        DatasetNavEnv(path, verbose=0, augmentation={"max_crop": 0.05})
 
 
 def test_stored_augmentations_are_used_when_present(tmp_path):

@@ -482,6 +482,12 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
         {"wrong_terminate_reward": 0.0, "distinct_goals": True}, "-wrong0-distinct")
     assert reproduce_paper.env_settings(0.0, None, distinct_goals=True, augment=False) == (
         {"wrong_terminate_reward": 0.0, "distinct_goals": True, "augment": False}, "-wrong0-distinct-noaug")
+    assert reproduce_paper.env_settings(0.0, None, augmentation={"max_crop": 0.05, "contrast": (0.9, 1.1)}) == (
+        {"wrong_terminate_reward": 0.0, "augmentation": {"max_crop": 0.05, "contrast": [0.9, 1.1]}},
+        "-wrong0-aug_max_crop0.05_contrast0.9to1.1")
+    assert reproduce_paper.evaluation_name(10, 0, {"augmentation": {"max_crop": 0.05, "contrast": [0.9, 1.1]},
+                                                   "complexity": 0.1}, 1) == (
+        "evaluation_n10_seed0_augmentation_max_crop0.05_contrast0.9to1.1-complexity=0.1.csv")
     # The reference rows play the runs' task list: distinct goals change it, a reward does not.
     plan = runs.Plan(log_root=Path("logs"), seeds=(1,), frames=FRAMES, hyperparams={}, eval_episodes=3,
                      env_kwargs={"wrong_terminate_reward": 0.0, "distinct_goals": True})
@@ -491,10 +497,26 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
 
 
 @pytest.mark.parametrize("flag, message", [("--distinct-goals", "--distinct-goals is an option of VisNav-Real-v0's goals"),
-                                           ("--no-augmentation", "--no-augmentation is an option of VisNav-Real-v0's")])
+                                           ("--no-augmentation", "--no-augmentation is an option of VisNav-Real-v0's"),
+                                           ("--augmentation max_crop:0.05", "--augmentation is an option of VisNav-Real-v0's")])
 def test_dataset_only_flags_are_refused_for_the_houses(monkeypatch, capsys, flag, message):
     reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", flag, "--envs", "VisNav-Real-v0", "VisNav-House-v0"])
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", *flag.split(), "--envs", "VisNav-Real-v0", "VisNav-House-v0"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--augmentation", "max_crop:0.05", "--no-augmentation"], "--augmentation sets the ranges of augmented images and "
+                                                                "--no-augmentation shows none: give one"),
+    (["--augmentation", "crop:0.05"], "--augmentation: Unknown augmentation field(s) ['crop']"),
+    (["--augmentation", "max_crop:0.5"], "--augmentation: Bad augmentation ranges: max_crop must be a fraction"),
+    (["--augmentation", "max_crop:five"], "--augmentation takes KEY:VALUE pairs whose VALUE is a Python expression"),
+])
+def test_bad_augmentation_flags_are_refused(monkeypatch, capsys, flags, message):
+    reproduce_paper = benchmark_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--envs", "VisNav-Real-v0", *flags])
     with pytest.raises(SystemExit):
         reproduce_paper.main()
     assert message in capsys.readouterr().err
