@@ -17,6 +17,7 @@ from collections import defaultdict
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.envs.registration import load_env_creator
 
 import sb3_aux  # noqa: F401 - registers the environments
 from sb3_aux.envs.dataset_env import DatasetNavEnv, prepared_dataset
@@ -26,9 +27,10 @@ from sb3_aux.runs import Run, evaluate_run
 def confusion_lines(run: Run, complexity: float, n_episodes: int, checkpoint: int | None = None,
                     n_envs: int = 16) -> list[str]:
     """The report: overall SR, a markdown table of SR by the goal's confusable share, the correlation."""
-    env = gym.make(run.env_id, **{**run.env_kwargs, "complexity": complexity}).unwrapped
-    if not isinstance(env, DatasetNavEnv):
+    env_class = load_env_creator(gym.spec(run.env_id).entry_point)
+    if not (isinstance(env_class, type) and issubclass(env_class, DatasetNavEnv)):  # before building a house
         raise ValueError(f"{run.path} trained on {run.env_id}; goal confusion is defined for dataset environments")
+    env = gym.make(run.env_id, **{**run.env_kwargs, "complexity": complexity}).unwrapped
     confusion = prepared_dataset(env.dataset_path, env.resolution).view_confusion
     metrics = evaluate_run(run, n_episodes, 0, {"complexity": complexity}, n_envs=n_envs, checkpoint=checkpoint)
     successes_by_goal: dict[int, list[bool]] = defaultdict(list)

@@ -396,6 +396,12 @@ def test_goal_confusion_groups_every_evaluation_episode_under_its_goal(room_runs
     assert lines[-1].startswith(f"Correlation over the {sum(int(row[1]) for row in rows)} goals")
 
 
+def test_goal_confusion_refuses_a_house_run():
+    house_run = runs.Run(Path("logs/ours/VisNav-House-v0_1"), {"env": "VisNav-House-v0", "algo": "aux_a2c"}, {})
+    with pytest.raises(ValueError, match="trained on VisNav-House-v0; goal confusion is defined for dataset environments"):
+        benchmark_script("goal_confusion").confusion_lines(house_run, 0.5, 8)
+
+
 def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_runs, tmp_path):
     root, _, made = room_runs
     reproduce_paper = benchmark_script()
