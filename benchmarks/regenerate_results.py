@@ -76,6 +76,10 @@ REAL_TAU01_500K_DISTINCT_GOALS = (*real_tau01_throughout(500_000), "--distinct-g
 REAL_TAU01_500K_DISTINCT_NO_AUGMENTATION = (*REAL_TAU01_500K_DISTINCT_GOALS, "--no-augmentation")
 REAL_TAU01_500K_DISTINCT_WIDE = (*REAL_TAU01_500K_DISTINCT_GOALS, "--hyperparams",
                                  "policy_kwargs:{'features_extractor_kwargs': {'first_conv_channels': 32, 'conv_channels': 64}}")
+REAL_TAU01_300K_DISTINCT_GOALS = (*real_tau01_throughout(300_000), "--distinct-goals")
+REAL_TAU01_300K_CROP_ONLY = (*REAL_TAU01_300K_DISTINCT_GOALS, "--augmentation", "contrast:(1, 1)", "brightness:(1, 1)",
+                             "max_noise_std:0")
+REAL_TAU01_300K_PHOTOMETRIC_ONLY = (*REAL_TAU01_300K_DISTINCT_GOALS, "--augmentation", "max_crop:0")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -208,6 +212,11 @@ SECTIONS = (
             records="docs/results/runs/real-tau01", groups=((("a2c_vn",), (2,)), (("ours",), (2,)))),
     # realtau01-distinct with the stored images shown as captured, for training and evaluation.
     Section("realtau01-noaug", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_500K_DISTINCT_NO_AUGMENTATION,
+            records="docs/results/runs/real-tau01"),
+    # realtau01-distinct's A2C-VN for 300k frames with half of the augmentation: the crop alone, then the rest alone.
+    Section("realtau01-croponly", "runs/real-tau01", ("a2c_vn",), (1,), REAL_TAU01_300K_CROP_ONLY,
+            records="docs/results/runs/real-tau01"),
+    Section("realtau01-photoonly", "runs/real-tau01", ("a2c_vn",), (1,), REAL_TAU01_300K_PHOTOMETRIC_ONLY,
             records="docs/results/runs/real-tau01"),
 )
 
