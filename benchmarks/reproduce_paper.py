@@ -632,7 +632,7 @@ def main() -> None:
         parser.error("--augmentation sets the ranges of augmented images and --no-augmentation shows none: give one")
     try:
         AugmentationConfig.from_fields(args.augmentation)
-    except (TypeError, ValueError) as error:
+    except ValueError as error:
         parser.error(f"--augmentation: {error}")
     env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
                                           augment=not args.no_augmentation, augmentation=args.augmentation)
