@@ -71,16 +71,20 @@ def real_tau01_throughout(frames: int) -> tuple[str, ...]:
             "--threshold-window", "500", "--checkpoint-frames", "100000", "--checkpoint-eval", "200", "0.1")
 
 
+def real_tau01_distinct(frames: int) -> tuple[str, ...]:
+    """:func:`real_tau01_throughout` with the distinct goals only."""
+    return (*real_tau01_throughout(frames), "--distinct-goals")
+
+
 REAL_TAU01_1M = real_tau01_throughout(1_000_000)
-REAL_TAU01_500K_DISTINCT_GOALS = (*real_tau01_throughout(500_000), "--distinct-goals")
+REAL_TAU01_500K_DISTINCT_GOALS = real_tau01_distinct(500_000)
 REAL_TAU01_500K_DISTINCT_NO_AUGMENTATION = (*REAL_TAU01_500K_DISTINCT_GOALS, "--no-augmentation")
 REAL_TAU01_500K_DISTINCT_WIDE = (*REAL_TAU01_500K_DISTINCT_GOALS, "--hyperparams",
                                  "policy_kwargs:{'features_extractor_kwargs': {'first_conv_channels': 32, 'conv_channels': 64}}")
-REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION = (*real_tau01_throughout(1_000_000), "--distinct-goals", "--no-augmentation")
-REAL_TAU01_300K_DISTINCT_GOALS = (*real_tau01_throughout(300_000), "--distinct-goals")
-REAL_TAU01_300K_CROP_ONLY = (*REAL_TAU01_300K_DISTINCT_GOALS, "--augmentation", "contrast:(1, 1)", "brightness:(1, 1)",
+REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION = (*real_tau01_distinct(1_000_000), "--no-augmentation")
+REAL_TAU01_300K_CROP_ONLY = (*real_tau01_distinct(300_000), "--augmentation", "contrast:(1, 1)", "brightness:(1, 1)",
                              "max_noise_std:0")
-REAL_TAU01_300K_PHOTOMETRIC_ONLY = (*REAL_TAU01_300K_DISTINCT_GOALS, "--augmentation", "max_crop:0")
+REAL_TAU01_300K_PHOTOMETRIC_ONLY = (*real_tau01_distinct(300_000), "--augmentation", "max_crop:0")
 
 
 @dataclasses.dataclass(frozen=True)
