@@ -7,15 +7,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from sb3_aux.envs.dataset_format import DEPTH_UNITS
-from sb3_aux.envs.dataset_tools import (
-    DEFAULT_CAPTURE_SEED,
-    DEFAULT_IMAGES_PER_POSE,
-    MAX_PER_SLOT,
-    POSE_COLUMNS,
-    capture_house,
-    dataset_info,
-    import_raw_captures,
-)
+from sb3_aux.envs.dataset_tools import MAX_PER_SLOT, POSE_COLUMNS, dataset_info, import_raw_captures
+from sb3_aux.envs.house_capture import DEFAULT_CAPTURE_SEED, DEFAULT_IMAGES_PER_POSE, capture_house
 
 
 def add_commands(subparsers: argparse._SubParsersAction) -> None:

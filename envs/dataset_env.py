@@ -27,6 +27,7 @@ import numpy as np
 
 from sb3_aux.envs.augmentation import AugmentationConfig, Augmenter
 from sb3_aux.envs.dataset_format import load_dataset, open_dataset_file, resolution_groups
+from sb3_aux.envs.house_capture import default_dataset_path
 from sb3_aux.envs.house_map import MapFrame, draw_episode
 from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, GoalDistances, LatticeGraph
 from sb3_aux.envs.nav_env import MAX_DEPTH, WRONG_TERMINATE_REWARD, LatticeNavEnv
@@ -206,8 +207,6 @@ class DatasetNavEnv(LatticeNavEnv):
         if not isinstance(distinct_goals, (bool, np.bool_)):
             raise ValueError(f"distinct_goals must be True or False, got {distinct_goals!r}.")
         if dataset_path is None:
-            from sb3_aux.envs.dataset_tools import default_dataset_path  # imports pybullet: only when needed
-
             dataset_path = default_dataset_path(resolution=self.resolution)
         path = Path(dataset_path).expanduser().resolve()
         if not path.is_file():

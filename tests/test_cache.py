@@ -1,6 +1,6 @@
 """The cache's source digests: which sources they cover, that an edit changes them, and the cached
 files that carry them (the texture atlas; the default dataset's name is checked in
-test_dataset_tools.py, where it is built)."""
+test_house_capture.py, where it is built)."""
 
 from __future__ import annotations
 
@@ -61,10 +61,12 @@ def test_a_missing_module_is_named():
 
 
 def test_the_default_dataset_and_the_atlas_are_keyed_by_the_code_that_makes_them(tmp_path, monkeypatch):
-    capture_sources = set(source_files("sb3_aux.envs.dataset_tools"))
+    capture_sources = set(source_files("sb3_aux.envs.house_capture"))
     renderer = {"sb3_aux.envs.house_env", "sb3_aux.envs.house_scene", "sb3_aux.envs.house_layout",
-                "sb3_aux.envs.textures"}
+                "sb3_aux.envs.textures", "sb3_aux.envs.dataset_format"}
     assert renderer <= capture_sources
+    # The environment that reads the file is no part of making it: editing it reuses the file.
+    assert not capture_sources & {"sb3_aux.envs.dataset_env", "sb3_aux.envs.augmentation", "sb3_aux.envs.dataset_tools"}
     assert not any(name.startswith(("sb3_aux.aux_a2c", "sb3_aux.common")) for name in capture_sources)
     assert set(source_files("sb3_aux.envs.textures")) == {"sb3_aux.envs.textures", "sb3_aux.envs.cache"}
     monkeypatch.setenv("SB3_AUX_CACHE", str(tmp_path))
