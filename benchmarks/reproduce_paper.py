@@ -7,6 +7,7 @@
     python benchmarks/reproduce_paper.py --checkpoint-frames 100000 --checkpoint-eval 200 0.05   # ... and checkpoints
     python benchmarks/reproduce_paper.py --hyperparams learning_rate_decay_frames:1e6   # a lever, in its own run labels
     python benchmarks/reproduce_paper.py --method-hyperparams ours "aux_weights:{'attention_reconstruction': 0.1}"
+    python benchmarks/reproduce_paper.py --fine-tune tau0.1 1000000 --frames 300000 --gated-curriculum 0.1 0.1 0.8
 
 Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
@@ -478,6 +479,21 @@ def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
     return env_kwargs, suffix
 
 
+def pretrained_runs(log_root: Path, label: str, env_id: str, frames: int, seeds: Sequence[int]) -> list[runs.Run]:
+    """For each seed, the finished run of ``label`` on ``env_id`` with a budget of ``frames`` (the
+    latest where several are): the models that ``--fine-tune`` continues.
+
+    :raises ValueError: naming the seeds that have none, and how to train them.
+    """
+    found = {run.seed: run for run in runs.find_runs(log_root, label, env_id) if run.frames == frames and run.finished}
+    missing = [seed for seed in seeds if seed not in found]
+    if missing:
+        raise ValueError(f"--fine-tune: {log_root / label} holds no finished {env_id} run of {frames:,} frames with "
+                         f"seed {', '.join(map(str, missing))}; train it first (reproduce_paper.py with its own "
+                         "flags and --log-root), or name another LABEL_SUFFIX or FRAMES")
+    return [found[seed] for seed in seeds]
+
+
 def replace_generated(document: Path, section: str, generated: str) -> None:
     """Put ``generated`` between the markers of ``section`` in ``document`` (appended with them if absent)."""
     text = document.read_text() if document.exists() else ""
@@ -530,6 +546,12 @@ def main() -> None:
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
+    parser.add_argument("--fine-tune", nargs=2, metavar=("LABEL_SUFFIX", "FRAMES"),
+                        help="each run continues (rl-zoo3 -i) the final model of the finished run of its method and "
+                             "seed labelled <method>-LABEL_SUFFIX (\"\": <method>) under --log-root with FRAMES "
+                             "frames (e.g. tau0.1-wrong0-distinct-noaug 1000000); --frames then counts the new frames "
+                             "only, and the policy and its aux tasks are the model's. Runs are labelled "
+                             "<method>...-from_<LABEL_SUFFIX>_<FRAMES>")
     parser.add_argument("--hyperparams", nargs="+", action=HyperparamsAction, default={}, metavar="KEY:VALUE",
                         help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
                              "learning_rate_decay_frames:1e6 ent_coef:0.01); runs are labelled "
@@ -610,6 +632,11 @@ def main() -> None:
     if args.learning_starts:
         hyperparams["learning_starts"] = args.learning_starts
         label_suffix += f"-warm{args.learning_starts}"
+    if args.fine_tune:
+        source_suffix, source_frames = args.fine_tune
+        if not source_frames.isdigit() or int(source_frames) < 1 or source_suffix.startswith("-"):
+            parser.error(f"--fine-tune takes the source runs' label without their method and its dash, then their "
+                         f"frames as a whole number (tau0.1-wrong0-distinct-noaug 1000000); got {args.fine_tune}")
     unknown = sorted(set(args.method_seeds) - set(args.methods))
     if unknown:
         parser.error(f"--method-seeds for {unknown}, which are not among --methods {args.methods}")
@@ -636,6 +663,8 @@ def main() -> None:
         parser.error(f"--augmentation: {error}")
     env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
                                           augment=not args.no_augmentation, augmentation=args.augmentation)
+    if args.fine_tune:
+        env_suffix += f"-from_{source_suffix}_{source_frames}" if source_suffix else f"-from_{source_frames}"
     labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
               for method, own in overrides.items()}
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
@@ -647,11 +676,20 @@ def main() -> None:
     def method_plan(env_id: str, method: str) -> runs.Plan:
         return dataclasses.replace(plans[env_id], hyperparams={**plans[env_id].hyperparams, **overrides[method]},
                                    seeds=seeds[method])
+    pretrained = {}  # (env, method): the runs each seed fine-tunes, found before any run trains
+    if args.fine_tune and not args.report_only:
+        try:
+            pretrained = {(env_id, method): pretrained_runs(args.log_root, "-".join(filter(None, (method, source_suffix))),
+                                                            env_id, int(source_frames), seeds[method])
+                          for env_id in plans for method in args.methods}
+        except ValueError as error:
+            parser.error(str(error))
     reader = None
     if args.read_checkpoints_alongside:
         episodes, tau = int(args.checkpoint_eval[0]), args.checkpoint_eval[1]
         jobs = [(spec, checkpoint_env_kwargs(env_id, tau)) for env_id in plans for method in args.methods
-                for spec in method_plan(env_id, method).specs(labels[method], env_id, method)]
+                for spec in method_plan(env_id, method).specs(labels[method], env_id, method,
+                                                              pretrained.get((env_id, method), ()))]
         eval_seed = plans[args.envs[0]].eval_seed  # every plan's
         # spawn: a fork of a process that has started torch's threads can hang
         reader = multiprocessing.get_context("spawn").Process(
@@ -667,7 +705,8 @@ def main() -> None:
                          if r.frames == plan.frames and (r.finished or (args.include_stopped and r.trained_frames))}
                 by_method[method] = [found[seed] for seed in seeds[method] if seed in found]
             else:
-                by_method[method] = method_plan(env_id, method).train_or_load(labels[method], env_id, method=method)
+                by_method[method] = method_plan(env_id, method).train_or_load(
+                    labels[method], env_id, method=method, pretrained=pretrained.get((env_id, method), ()))
         generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
                                  tuple(args.success_thresholds), args.threshold_window)
         if args.checkpoint_eval:

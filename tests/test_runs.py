@@ -320,6 +320,23 @@ def test_finetuning_with_i_continues_the_pretrained_model(room_runs, room_datase
                                               trained_agent=pretrained.model_path))
 
 
+def test_fine_tuning_finds_each_seed_s_finished_source_run_or_names_the_missing(room_runs, monkeypatch, capsys):
+    root, _, (first, second) = room_runs
+    reproduce_paper = benchmark_script()
+    assert reproduce_paper.pretrained_runs(root, "ours", REAL, FRAMES, (2, 1)) == [second, first]
+    with pytest.raises(ValueError, match=f"no finished {REAL} run of {FRAMES + 1:,} frames with seed 1, 2; train it first"):
+        reproduce_paper.pretrained_runs(root, "ours", REAL, FRAMES + 1, (1, 2))
+    with pytest.raises(ValueError, match="with seed 3;"):
+        reproduce_paper.pretrained_runs(root, "ours", REAL, FRAMES, (1, 3))
+    # Refused before Ours' run trains: A2C-VN has no source run (labelled "a2c_vn", an empty LABEL_SUFFIX).
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--log-root", str(root), "--envs", REAL, "--methods", "ours",
+                                     "a2c_vn", "--seeds", "1", "--frames", "10", "--fine-tune", "", str(FRAMES)])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert f"{root / 'a2c_vn'} holds no finished" in capsys.readouterr().err
+    assert not list(root.glob("ours-from_*"))
+
+
 def test_notebook_plan_follows_the_quick_mode_variable(monkeypatch):
     monkeypatch.setenv(runs.QUICK_MODE_VARIABLE, "1")
     assert runs.notebook_plan() is runs.QUICK_PLAN
@@ -583,6 +600,7 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
          ["--method-hyperparams for ['a2c_vn'], which are not among --methods ['ours']"]),
         (["--methods", "ours", "--hyperparams", "ent_coef:0.01", "--method-hyperparams", "ours", "ent_coef:0.02"],
          ["['ent_coef'] are given both by --hyperparams and by --method-hyperparams ours"]),
+        (["--fine-tune", "tau0.1-wrong0", "1e6"], ["--fine-tune takes the source runs' label", "1e6"]),
     ],
 )
 def test_bad_hyperparameter_overrides_are_refused_with_one_error(monkeypatch, capsys, argv, messages):
