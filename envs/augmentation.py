@@ -56,6 +56,12 @@ class AugmentationConfig:
         if problems:
             raise ValueError("Bad augmentation ranges: " + "; ".join(problems) + ".")
 
+    def changes(self) -> dict[str, object]:
+        """The fields whose ranges differ from A2C-VN's (the defaults), by name."""
+        default = type(self)()
+        return {field.name: getattr(self, field.name) for field in dataclasses.fields(self)
+                if getattr(self, field.name) != getattr(default, field.name)}
+
     @classmethod
     def from_fields(cls, fields: dict) -> AugmentationConfig:
         """The config of a dict of some of its fields (the rest keep A2C-VN's); ranges may be lists,

@@ -167,6 +167,7 @@ def view_confusion(data: PreparedDataset, rows_per_block: int = 512) -> np.ndarr
 
 
 _announced: set[str] = set()
+"""Lines the environments have printed: each dataset and augmentation is named once per process."""
 
 
 class DatasetNavEnv(LatticeNavEnv):
@@ -238,14 +239,19 @@ class DatasetNavEnv(LatticeNavEnv):
                                  "augmentation (the ranges of augmentation made on the fly) cannot apply to them; "
                                  "leave it out, or use a file without augmented_images.")
             self._augmenter = Augmenter(self.resolution, self.resolution, augmentation or AugmentationConfig())
-        if verbose and str(path) not in _announced:
-            _announced.add(str(path))
-            data = self._data
-            print(
-                f"VisNav-Real-v0: using dataset {path} ({data.source}; {len(self.graph.cells)} usable cells, "
-                f"{len(data.images)} images, group {data.group}, "
-                f"{'stored' if self._stored_augmentations else 'on-the-fly' if self.augment else 'no'} augmentation)"
-            )
+        if self._stored_augmentations:
+            shown = "stored augmentation"
+        elif self.augment:
+            changes = self._augmenter.config.changes()
+            shown = "on-the-fly augmentation" + "".join(f", {name} {value}" for name, value in changes.items())
+        else:
+            shown = "no augmentation"
+        data = self._data
+        announcement = (f"VisNav-Real-v0: using dataset {path} ({data.source}; {len(self.graph.cells)} usable cells, "
+                        f"{len(data.images)} images, group {data.group}, {shown})")
+        if verbose and announcement not in _announced:
+            _announced.add(announcement)
+            print(announcement)
 
     def _open_stored_augmentations(self) -> None:
         """Keep this env's own read-only handle on the file's augmented arrays, if it has them."""

@@ -282,6 +282,15 @@ IDENTITY_AUGMENTATION = {"max_crop": 0.0, "contrast": [1, 1], "brightness": [1, 
                          "depth_multiply": [1, 1]}
 
 
+def test_the_dataset_line_names_augmentation_ranges_other_than_a2cvn_s(a2cvn_file, capsys):
+    DatasetNavEnv(a2cvn_file, augmentation={"max_crop": 0.0, "contrast": [1, 1]})
+    line = capsys.readouterr().out
+    assert "using dataset" in line and line.rstrip().endswith("on-the-fly augmentation, max_crop 0.0, contrast (1, 1))")
+    DatasetNavEnv(a2cvn_file, augmentation={"max_crop": 0.0, "contrast": [1, 1]})
+    DatasetNavEnv(a2cvn_file, augmentation={"max_crop": 0.1})  # A2C-VN's: the plain line
+    assert capsys.readouterr().out.rstrip().endswith(", on-the-fly augmentation)")  # printed once each
+
+
 @pytest.mark.parametrize("brightness", [1.0, 1.2])
 def test_augmentation_ranges_set_the_views_made_on_the_fly(a2cvn_file, brightness):
     # One brightness factor for all channels, nothing else: each view is its stored image times it.
