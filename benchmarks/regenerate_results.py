@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 93 runs of 300k-1M frames, about 121 core-hours on this project's CPU machines by the run
+That is 95 runs of 300k-1M frames, about 123 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -85,6 +85,7 @@ REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION = (*real_tau01_distinct(1_000_000), "--no
 REAL_TAU01_300K_CROP_ONLY = (*real_tau01_distinct(300_000), "--augmentation", "contrast:(1, 1)", "brightness:(1, 1)",
                              "max_noise_std:0")
 REAL_TAU01_300K_PHOTOMETRIC_ONLY = (*real_tau01_distinct(300_000), "--augmentation", "max_crop:0")
+REAL_TAU01_1M_PHOTOMETRIC_ONLY = (*real_tau01_distinct(1_000_000), "--augmentation", "max_crop:0")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -226,6 +227,9 @@ SECTIONS = (
             records="docs/results/runs/real-tau01", groups=((("a2c_vn",), (1,)), (("ours",), (1,)))),
     # realtau01-noaug to 1M frames (its first 500k frames replay realtau01-noaug's runs exactly).
     Section("realtau01-noaug-1m", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
+            records="docs/results/runs/real-tau01"),
+    # realtau01-photoonly to 1M frames (its first 300k frames replay realtau01-photoonly's runs exactly).
+    Section("realtau01-photoonly-1m", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_1M_PHOTOMETRIC_ONLY,
             records="docs/results/runs/real-tau01"),
 )
 
