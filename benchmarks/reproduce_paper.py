@@ -634,7 +634,7 @@ def main() -> None:
         label_suffix += f"-warm{args.learning_starts}"
     if args.fine_tune:
         source_suffix, source_frames = args.fine_tune
-        if not source_frames.isdigit() or int(source_frames) < 1 or source_suffix.startswith("-"):
+        if not source_frames.isdigit() or int(source_frames) < 1:
             parser.error(f"--fine-tune takes the source runs' label without their method and its dash, then their "
                          f"frames as a whole number (tau0.1-wrong0-distinct-noaug 1000000); got {args.fine_tune}")
     unknown = sorted(set(args.method_seeds) - set(args.methods))
