@@ -58,6 +58,14 @@ def test_success_gate_raises_tau_after_a_window_of_successes(room_dataset) -> No
     assert all(later - earlier >= 4 + model.n_envs for earlier, later in zip(starts, starts[1:]))
 
 
+def test_success_gate_steps_land_on_the_decimal_grid(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    gate = SuccessGatedCurriculumCallback(start=0.6, end=1.0, step=0.1, threshold=0.9, window=4)
+    _drive(model, gate, ShortestPathAgent(model.env), steps=800)
+    # exact: in plain float sums the fourth rise reads 0.9999999999999999 and a fifth one follows
+    assert [tau for _, tau in gate.raised_at] == [0.7, 0.8, 0.9, 1.0]
+
+
 def test_success_gate_holds_tau_while_the_learner_fails(room_dataset) -> None:  # noqa: F811
     model = small_learner(room_dataset, "paac")
     gate = SuccessGatedCurriculumCallback(start=0.2, threshold=0.9, window=4)

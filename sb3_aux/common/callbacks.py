@@ -119,7 +119,8 @@ class SuccessGatedCurriculumCallback(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         if len(self.successes) == self.successes.maxlen and np.mean(self.successes) >= self.threshold and self.tau < self.end:
-            self.tau = min(self.tau + self.step, self.end)
+            # Rounding keeps repeated float steps on the decimal grid: 0.6 + 4 x 0.1 would miss 1.0 by 1e-16.
+            self.tau = min(round(self.tau + self.step, 10), self.end)
             self.raised_at.append((self.num_timesteps, self.tau))
             self.successes.clear()
             self._counts[:] = False
