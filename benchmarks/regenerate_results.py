@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 99 runs of 300k-1M frames, about 125 core-hours on this project's CPU machines by the run
+That is 101 runs of 300k-1M frames, about 126 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -88,19 +88,24 @@ REAL_TAU01_300K_PHOTOMETRIC_ONLY = (*real_tau01_distinct(300_000), "--augmentati
 REAL_TAU01_1M_PHOTOMETRIC_ONLY = (*real_tau01_distinct(1_000_000), "--augmentation", "max_crop:0")
 
 
-def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int) -> tuple[str, ...]:
-    """500k frames on VisNav-Real-v0 (distinct goals, images as stored, A2C-VN's reward) under a success
-    gate from tau ``start`` (up 0.1 at a training SR of 0.7), each run fine-tuning its method's
-    ``<method>-<source_suffix>`` run of ``source_frames``; checkpoints read at full difficulty."""
-    return ("--envs", "VisNav-Real-v0", "--frames", "500000", "--gated-curriculum", str(start), "0.1", "0.7",
-            "--wrong-terminate-reward", "0", "--distinct-goals", "--no-augmentation",
+def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int,
+                        augmented: bool = False) -> tuple[str, ...]:
+    """500k frames on VisNav-Real-v0 (distinct goals, A2C-VN's reward; images as stored unless ``augmented``,
+    then with A2C-VN's augmentation) under a success gate from tau ``start`` (up 0.1 at a training SR of
+    0.7), each run fine-tuning its method's ``<method>-<source_suffix>`` run of ``source_frames``;
+    checkpoints read at full difficulty."""
+    images = () if augmented else ("--no-augmentation",)
+    return ("--envs", "VisNav-Real-v0", "--frames", "500000", "--gated-curriculum", f"{start:g}", "0.1", "0.7",
+            "--wrong-terminate-reward", "0", "--distinct-goals", *images,
             "--fine-tune", source_suffix, str(source_frames), "--late-frames", "100000",
             "--success-thresholds", "0.8", "0.5", "0.3", "--checkpoint-frames", "100000", "--checkpoint-eval", "200", "1.0")
 
 
 REAL_GATE_AFTER_NO_AUGMENTATION_1M = real_gate_fine_tune(0.2, "tau0.1-wrong0-distinct-noaug", 1_000_000)
-REAL_GATE_ON_FROM_TAU06 = real_gate_fine_tune(
-    0.6, "gate0.2s0.1t0.7-wrong0-distinct-noaug-from_tau0.1-wrong0-distinct-noaug_1000000", 500_000)
+REAL_GATE_FIRST_SUFFIX = "gate0.2s0.1t0.7-wrong0-distinct-noaug-from_tau0.1-wrong0-distinct-noaug_1000000"
+REAL_GATE_ON_FROM_TAU06 = real_gate_fine_tune(0.6, REAL_GATE_FIRST_SUFFIX, 500_000)
+REAL_GATE_SECOND_SUFFIX = f"gate0.6s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GATE_FIRST_SUFFIX}_500000"
+REAL_GATE_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_SECOND_SUFFIX, 500_000)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -251,6 +256,9 @@ SECTIONS = (
             records="docs/results/runs/real-tau01"),
     # realtau01-noaug-1m-gate's runs on for 500k frames under the same gate, from tau 0.6.
     Section("realtau01-noaug-1m-gate2", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_GATE_ON_FROM_TAU06,
+            records="docs/results/runs/real-tau01"),
+    # realtau01-noaug-1m-gate2's runs on for 500k frames at tau 1 (the gate starts at its end).
+    Section("realtau01-noaug-1m-gate3", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_GATE_AT_TAU1,
             records="docs/results/runs/real-tau01"),
 )
 
