@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 103 runs of 300k-1M frames, about 128 core-hours on this project's CPU machines by the run
+That is 105 runs of 300k-1M frames, about 129 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -108,6 +108,8 @@ REAL_GATE_SECOND_SUFFIX = f"gate0.6s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GAT
 REAL_GATE_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_SECOND_SUFFIX, 500_000)
 REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M = real_gate_fine_tune(0.2, "tau0.1-wrong0-distinct-aug_max_crop0", 1_000_000,
                                                                     augmented=True)
+REAL_AUGMENTED_AT_TAU1 = real_gate_fine_tune(
+    1.0, f"gate1s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GATE_SECOND_SUFFIX}_500000", 500_000, augmented=True)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -265,6 +267,9 @@ SECTIONS = (
     # realtau01-photoonly-1m's models fine-tuned for 500k frames on augmented images under the gate from tau 0.2.
     Section("realtau01-photoonly-1m-gate-aug", "runs/real-tau01", ("ours", "a2c_vn"), (1,),
             REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M, records="docs/results/runs/real-tau01"),
+    # realtau01-noaug-1m-gate3's models on for 500k frames at tau 1 on augmented images.
+    Section("realtau01-noaug-1m-gate3-aug", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_AUGMENTED_AT_TAU1,
+            records="docs/results/runs/real-tau01"),
 )
 
 
