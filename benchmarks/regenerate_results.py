@@ -141,6 +141,13 @@ class Section:
         return [*trainings, ["--log-root", self.log_root, *report, *(["--report-only"] if trainings else [])]]
 
 
+def real_tau01_section(name: str, args: tuple[str, ...], seeds: tuple[int, ...] = (1,),
+                       groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = ()) -> Section:
+    """A section of Ours' and A2C-VN's runs on the dataset under ``runs/real-tau01``, archived beside each other."""
+    return Section(name, "runs/real-tau01", ("ours", "a2c_vn"), seeds, args, records="docs/results/runs/real-tau01",
+                   groups=groups)
+
+
 SECTIONS = (
     Section("paper", "runs/paper", ("paac", "ours"), (1,), ("--envs", "VisNav-Real-v0")),
     Section("curriculum", "runs/investigate", ("paac", "ours"), (1,),
@@ -230,46 +237,34 @@ SECTIONS = (
             records="docs/results/runs/house-tau05", groups=((("ours",), (3,)),)),
     Section("housetau05-1m-s3", "runs/house-tau05", ("ours",), (1, 2, 3), HOUSE_TAU05_1M,
             records="docs/results/runs/house-tau05", groups=((("ours",), (3,)),)),
-    Section("realtau01-1m", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_1M,
-            records="docs/results/runs/real-tau01"),
-    Section("realtau01-distinct", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_500K_DISTINCT_GOALS,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-1m", REAL_TAU01_1M),
+    real_tau01_section("realtau01-distinct", REAL_TAU01_500K_DISTINCT_GOALS),
     # realtau01-distinct with convs twice as wide (Nature-CNN-like 32 / 64 / 64 channels).
-    Section("realtau01-wide", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_500K_DISTINCT_WIDE,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-wide", REAL_TAU01_500K_DISTINCT_WIDE),
     # realtau01-distinct's second seeds, beside its first.
-    Section("realtau01-distinct-s2", "runs/real-tau01", ("ours", "a2c_vn"), (1, 2), REAL_TAU01_500K_DISTINCT_GOALS,
-            records="docs/results/runs/real-tau01", groups=((("a2c_vn",), (2,)), (("ours",), (2,)))),
+    real_tau01_section("realtau01-distinct-s2", REAL_TAU01_500K_DISTINCT_GOALS, seeds=(1, 2),
+                       groups=((("a2c_vn",), (2,)), (("ours",), (2,)))),
     # realtau01-distinct with the stored images shown as captured, for training and evaluation.
-    Section("realtau01-noaug", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_500K_DISTINCT_NO_AUGMENTATION,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-noaug", REAL_TAU01_500K_DISTINCT_NO_AUGMENTATION),
     # realtau01-distinct for 300k frames with half of the augmentation: the crop alone, then the rest alone;
     # A2C-VN's runs first, then Ours'.
-    Section("realtau01-croponly", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_300K_CROP_ONLY,
-            records="docs/results/runs/real-tau01", groups=((("a2c_vn",), (1,)), (("ours",), (1,)))),
-    Section("realtau01-photoonly", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_300K_PHOTOMETRIC_ONLY,
-            records="docs/results/runs/real-tau01", groups=((("a2c_vn",), (1,)), (("ours",), (1,)))),
+    real_tau01_section("realtau01-croponly", REAL_TAU01_300K_CROP_ONLY, groups=((("a2c_vn",), (1,)), (("ours",), (1,)))),
+    real_tau01_section("realtau01-photoonly", REAL_TAU01_300K_PHOTOMETRIC_ONLY,
+                       groups=((("a2c_vn",), (1,)), (("ours",), (1,)))),
     # realtau01-noaug to 1M frames (its first 500k frames replay realtau01-noaug's runs exactly).
-    Section("realtau01-noaug-1m", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-noaug-1m", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION),
     # realtau01-photoonly to 1M frames (its first 300k frames replay realtau01-photoonly's runs exactly).
-    Section("realtau01-photoonly-1m", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_TAU01_1M_PHOTOMETRIC_ONLY,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-photoonly-1m", REAL_TAU01_1M_PHOTOMETRIC_ONLY),
     # realtau01-noaug-1m's models fine-tuned for 500k frames under a success gate from tau 0.2, read at full difficulty.
-    Section("realtau01-noaug-1m-gate", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_GATE_AFTER_NO_AUGMENTATION_1M,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-noaug-1m-gate", REAL_GATE_AFTER_NO_AUGMENTATION_1M),
     # realtau01-noaug-1m-gate's runs on for 500k frames under the same gate, from tau 0.6.
-    Section("realtau01-noaug-1m-gate2", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_GATE_ON_FROM_TAU06,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-noaug-1m-gate2", REAL_GATE_ON_FROM_TAU06),
     # realtau01-noaug-1m-gate2's runs on for 500k frames at tau 1 (the gate starts at its end).
-    Section("realtau01-noaug-1m-gate3", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_GATE_AT_TAU1,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-noaug-1m-gate3", REAL_GATE_AT_TAU1),
     # realtau01-photoonly-1m's models fine-tuned for 500k frames on augmented images under the gate from tau 0.2.
-    Section("realtau01-photoonly-1m-gate-aug", "runs/real-tau01", ("ours", "a2c_vn"), (1,),
-            REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M, records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-photoonly-1m-gate-aug", REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M),
     # realtau01-noaug-1m-gate3's models on for 500k frames at tau 1 on augmented images.
-    Section("realtau01-noaug-1m-gate3-aug", "runs/real-tau01", ("ours", "a2c_vn"), (1,), REAL_AUGMENTED_AT_TAU1,
-            records="docs/results/runs/real-tau01"),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug", REAL_AUGMENTED_AT_TAU1),
 )
 
 
