@@ -8,6 +8,7 @@
     python benchmarks/reproduce_paper.py --hyperparams learning_rate_decay_frames:1e6   # a lever, in its own run labels
     python benchmarks/reproduce_paper.py --method-hyperparams ours "aux_weights:{'attention_reconstruction': 0.1}"
     python benchmarks/reproduce_paper.py --fine-tune tau0.1 1000000 --frames 300000 --gated-curriculum 0.1 0.1 0.8
+    python benchmarks/reproduce_paper.py --fine-tune LONG-LABEL_SUFFIX 500000 --fine-tune-label section51 ...   # a chain's short name
 
 Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
@@ -34,6 +35,7 @@ import argparse
 import dataclasses
 import math
 import multiprocessing
+import re
 import shutil
 import time
 import zipfile
@@ -68,6 +70,8 @@ TASK_LIST_ENV_KWARGS = ("distinct_goals",)
 then play too; the others (rewards, image size) leave the references' episodes as they are."""
 SUCCESS_THRESHOLDS = (0.8,)
 """Training success rates whose first frame is tabulated: the paper's speed claim is about 0.8."""
+MAX_LABEL_LENGTH = 255
+"""Characters of a run label, a folder name (NAME_MAX on Linux and macOS)."""
 
 
 def reference_env_kwargs(env_id: str, plan: runs.Plan) -> dict:
@@ -494,6 +498,20 @@ def pretrained_runs(log_root: Path, label: str, env_id: str, frames: int, seeds:
     return [found[seed] for seed in seeds]
 
 
+def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Sequence[runs.Run]) -> None:
+    """Check that the runs already labelled ``label`` fine-tune the runs of ``sources``' label (under
+    ``--fine-tune-label``, the label no longer says which), so a report never pools two sources.
+
+    :raises ValueError: naming such a run, its source, and the way out.
+    """
+    source_labels = {source.label for source in sources}
+    for run in runs.find_runs(log_root, label, env_id):
+        source_label = run.trained_agent.parents[2].name if run.trained_agent else None
+        if source_label not in source_labels:
+            raise ValueError(f"--fine-tune: {run.path} fine-tunes {run.trained_agent or 'no model'}, not a run of "
+                             f"{log_root / sources[0].label}; give another --fine-tune-label")
+
+
 def replace_generated(document: Path, section: str, generated: str) -> None:
     """Put ``generated`` between the markers of ``section`` in ``document`` (appended with them if absent)."""
     text = document.read_text() if document.exists() else ""
@@ -552,6 +570,11 @@ def main() -> None:
                              "frames (e.g. tau0.1-wrong0-distinct-noaug 1000000); --frames then counts the new frames "
                              "only, and the policy and its aux tasks are the model's. Runs are labelled "
                              "<method>...-from_<LABEL_SUFFIX>_<FRAMES>")
+    parser.add_argument("--fine-tune-label", metavar="NAME",
+                        help="with --fine-tune, label the runs <method>...-from_NAME rather than "
+                             "-from_<LABEL_SUFFIX>_<FRAMES>, whose chains of fine-tunes outgrow the 255-character limit "
+                             "on a folder name; each run's args.yml still names its source model (trained_agent), and "
+                             "a NAME whose runs fine-tune other runs is refused")
     parser.add_argument("--hyperparams", nargs="+", action=HyperparamsAction, default={}, metavar="KEY:VALUE",
                         help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
                              "learning_rate_decay_frames:1e6 ent_coef:0.01); runs are labelled "
@@ -637,6 +660,9 @@ def main() -> None:
         if not source_frames.isdigit() or int(source_frames) < 1:
             parser.error(f"--fine-tune takes the source runs' label without their method and its dash, then their "
                          f"frames as a whole number (tau0.1-wrong0-distinct-noaug 1000000); got {args.fine_tune}")
+    if args.fine_tune_label is not None and not (args.fine_tune and re.fullmatch(r"[\w.-]+", args.fine_tune_label)):
+        parser.error(f"--fine-tune-label names the runs of --fine-tune with letters, digits, '.', '_' and '-' "
+                     f"(e.g. section51); got {args.fine_tune_label!r}{'' if args.fine_tune else ' without --fine-tune'}")
     unknown = sorted(set(args.method_seeds) - set(args.methods))
     if unknown:
         parser.error(f"--method-seeds for {unknown}, which are not among --methods {args.methods}")
@@ -664,9 +690,14 @@ def main() -> None:
     env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
                                           augment=not args.no_augmentation, augmentation=args.augmentation)
     if args.fine_tune:
-        env_suffix += f"-from_{source_suffix}_{source_frames}" if source_suffix else f"-from_{source_frames}"
+        source = args.fine_tune_label or (f"{source_suffix}_{source_frames}" if source_suffix else source_frames)
+        env_suffix += f"-from_{source}"
     labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
               for method, own in overrides.items()}
+    too_long = [label for label in labels.values() if len(label) > MAX_LABEL_LENGTH]
+    if too_long:
+        parser.error(f"the run label {too_long[0]} has {len(too_long[0])} characters, over the {MAX_LABEL_LENGTH} of "
+                     "a folder name; name the runs of --fine-tune with --fine-tune-label")
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
     plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),
                                hyperparams=hyperparams, env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
@@ -682,6 +713,8 @@ def main() -> None:
             pretrained = {(env_id, method): pretrained_runs(args.log_root, "-".join(filter(None, (method, source_suffix))),
                                                             env_id, int(source_frames), seeds[method])
                           for env_id in plans for method in args.methods}
+            for (env_id, method), sources in pretrained.items():
+                refuse_other_sources(args.log_root, labels[method], env_id, sources)
         except ValueError as error:
             parser.error(str(error))
     reader = None

@@ -9,6 +9,7 @@ import importlib.util
 import json
 import math
 import multiprocessing
+import re
 import shutil
 import time
 import zipfile
@@ -337,6 +338,21 @@ def test_fine_tuning_finds_each_seed_s_finished_source_run_or_names_the_missing(
     assert not list(root.glob("ours-from_*"))
 
 
+def test_a_fine_tune_label_is_kept_to_the_runs_of_one_source(room_runs, room_dataset):  # noqa: F811
+    root, _, (first, second) = room_runs
+    reproduce_paper = benchmark_script()
+    tuned = runs.train_run(root, runs.RunSpec("ours-from_short", REAL, 1, 20, "ours", TINY, room_env_kwargs(room_dataset),
+                                              trained_agent=first.model_path))
+    for label, source in (("ours-from_short", first), ("ours-from_short", second), ("ours-from_unused", first)):
+        reproduce_paper.refuse_other_sources(root, label, REAL, [source])  # its source, the source's other seed, a new label
+    elsewhere = runs.Run(root / "other" / first.path.relative_to(root / "ours"), first.args, first.config)
+    with pytest.raises(ValueError, match=re.escape(f"{tuned.path} fine-tunes {first.model_path}, not a run of "
+                                                   f"{root / 'other'}; give another --fine-tune-label")):
+        reproduce_paper.refuse_other_sources(root, "ours-from_short", REAL, [elsewhere])
+    with pytest.raises(ValueError, match=re.escape(f"{first.path} fine-tunes no model, not a run of {root / 'ours'}")):
+        reproduce_paper.refuse_other_sources(root, "ours", REAL, [first])
+
+
 def test_notebook_plan_follows_the_quick_mode_variable(monkeypatch):
     monkeypatch.setenv(runs.QUICK_MODE_VARIABLE, "1")
     assert runs.notebook_plan() is runs.QUICK_PLAN
@@ -601,6 +617,10 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
         (["--methods", "ours", "--hyperparams", "ent_coef:0.01", "--method-hyperparams", "ours", "ent_coef:0.02"],
          ["['ent_coef'] are given both by --hyperparams and by --method-hyperparams ours"]),
         (["--fine-tune", "tau0.1-wrong0", "1e6"], ["--fine-tune takes the source runs' label", "1e6"]),
+        (["--methods", "ours", "--fine-tune", "x" * 250, "1000"], ["the run label ours-from_xxx", "has 265 characters, over the 255 of a folder "
+                                             "name; name the runs of --fine-tune with --fine-tune-label"]),
+        (["--fine-tune-label", "section51"], ["--fine-tune-label names the runs of --fine-tune", "without --fine-tune"]),
+        (["--fine-tune", "", "1000", "--fine-tune-label", "a/b"], ["(e.g. section51); got 'a/b'"]),
     ],
 )
 def test_bad_hyperparameter_overrides_are_refused_with_one_error(monkeypatch, capsys, argv, messages):
