@@ -259,8 +259,9 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate", REAL_GATE_AFTER_NO_AUGMENTATION_1M),
     # realtau01-noaug-1m-gate's runs on for 500k frames under the same gate, from tau 0.6.
     real_tau01_section("realtau01-noaug-1m-gate2", REAL_GATE_ON_FROM_TAU06),
-    # realtau01-noaug-1m-gate2's runs on for 500k frames at tau 1 (the gate starts at its end).
-    real_tau01_section("realtau01-noaug-1m-gate3", REAL_GATE_AT_TAU1),
+    # realtau01-noaug-1m-gate2's runs on for 500k frames at tau 1 (the gate starts at its end), their final
+    # models also read on A2C-VN's augmented images.
+    real_tau01_section("realtau01-noaug-1m-gate3", (*REAL_GATE_AT_TAU1, "--robustness-eval", "augment:True")),
     # realtau01-photoonly-1m's models fine-tuned for 500k frames on augmented images under the gate from tau 0.2.
     real_tau01_section("realtau01-photoonly-1m-gate-aug", REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M),
     # realtau01-noaug-1m-gate3's models on for 500k frames at tau 1 on augmented images.

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import inspect
 import math
 import multiprocessing
 import re
@@ -42,6 +43,7 @@ import zipfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import gymnasium as gym
 import matplotlib
 
 matplotlib.use("Agg")  # files only; no display on a server
@@ -49,6 +51,7 @@ matplotlib.use("Agg")  # files only; no display on a server
 import pandas as pd
 import torch as th
 from filelock import FileLock
+from gymnasium.envs.registration import load_env_creator
 from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
@@ -283,10 +286,9 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
     }
     results.update(cached_references(plan.log_root, env_id, plan.eval_episodes, plan.eval_seed,
                                      reference_env_kwargs(env_id, plan), plan.eval_envs))
-    table = runs.metrics_table(results)
-    table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
     lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "
-              f"policy, {plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", markdown_table(table), ""]
+              f"policy, {plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "",
+              evaluation_table(results), ""]
     lines += ["SR by the task's shortest-path length (actions), seeds pooled:", "",
               markdown_table(runs.success_by_path_length(results)), ""]
     lines += ["How the evaluation episodes end, seeds pooled: shares of the episodes (GD: the final distance to the "
@@ -309,6 +311,35 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
         lines += [f"Frames until the training success rate (last {window} episodes) first reaches {threshold:g} "
                   "(- : not within the run):", "", markdown_table(reached, digits=0), ""]
     return lines
+
+
+def evaluation_table(results: Mapping[str, NavigationMetrics | Sequence[NavigationMetrics]]) -> str:
+    """:func:`sb3_aux.runs.metrics_table` of ``results`` as Markdown, its counts as whole numbers."""
+    table = runs.metrics_table(results)
+    table[["seeds", "episodes"]] = table[["seeds", "episodes"]].astype(int)
+    return markdown_table(table)
+
+
+def robustness_lines(trained: dict[str, list[runs.Run]], plan: runs.Plan, env_id: str,
+                     overrides: Mapping[str, object]) -> list[str]:
+    """Markdown: every final model evaluated as :func:`env_section` does, but with ``overrides`` over its
+    run's environment keywords (``--robustness-eval``): how it fares on what it was not trained on,
+    e.g. ``augment=True`` for a model trained on the images as stored."""
+    env_kwargs = {**EVALUATION_ENV_KWARGS[env_id], **overrides}
+    results = {runs.METHOD_TITLES[m]: [cached_evaluation(run, plan.eval_episodes, plan.eval_seed, env_kwargs, plan.eval_envs)
+                                       for run in group]
+               for m, group in trained.items()}
+    settings = ", ".join(f"{key}={value!r}" for key, value in overrides.items())
+    return [f"Robustness: the final models on {plan.eval_episodes} episodes of the fixed task list (seed "
+            f"{plan.eval_seed}) with {settings} over their runs' environment keywords, stochastic policy, "
+            f"{plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", evaluation_table(results), "",
+            "How those episodes end, seeds pooled: shares of the episodes (GD: the final distance to the goal), and "
+            "the median steps of a success:", "", outcomes_table(runs.episode_outcomes(results)), ""]
+
+
+def env_keywords(env_id: str) -> set[str]:
+    """The keyword arguments the environment ``env_id`` takes (its registered creator's)."""
+    return set(inspect.signature(load_env_creator(gym.spec(env_id).entry_point)).parameters)
 
 
 def first_reaching(by_frames: dict[int, NavigationMetrics], threshold: float) -> float:
@@ -359,6 +390,12 @@ class HyperparamsAction(StoreDict):
         except Exception as error:  # eval() of a user's text can raise anything
             parser.error(f"{option_string} takes KEY:VALUE pairs whose VALUE is a Python expression "
                          f"({self.example}); {values} gives {error!r}")
+
+
+class EnvKwargsAction(HyperparamsAction):
+    """``KEY:VALUE`` environment keywords."""
+
+    example = "augment:True complexity:0.5"
 
 
 class AugmentationAction(HyperparamsAction):
@@ -604,6 +641,10 @@ def main() -> None:
                         help="with --checkpoint-frames and --checkpoint-eval, a second process reads each checkpoint "
                              "as training saves it (it takes a core), so the report need not read them all after "
                              "training")
+    parser.add_argument("--robustness-eval", nargs="+", action=EnvKwargsAction, default={}, metavar="KEY:VALUE",
+                        help="also evaluate every final model as the main table does, with these environment keywords "
+                             "over its run's own (e.g. augment:True: models trained on the images as stored, on "
+                             "A2C-VN's augmented images); cached beside the run and tabulated")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
@@ -632,6 +673,11 @@ def main() -> None:
     if args.resolution is not None and (args.resolution < MIN_RESOLUTION or args.resolution % TARGET_POOLING):
         parser.error(f"--resolution must be a multiple of {TARGET_POOLING} (the pooling of the regression targets) "
                      f"and at least {MIN_RESOLUTION} (the policy's convolutions); got {args.resolution}")
+    for env_id in args.envs:
+        unknown = sorted(set(args.robustness_eval) - env_keywords(env_id))
+        if unknown:
+            parser.error(f"--robustness-eval: {env_id} takes no {unknown}; its keywords are "
+                         f"{sorted(env_keywords(env_id))}")
     if args.archive and args.include_stopped:
         parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
                      "drop --include-stopped")
@@ -742,8 +788,10 @@ def main() -> None:
                     labels[method], env_id, method=method, pretrained=pretrained.get((env_id, method), ()))
         generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
                                  tuple(args.success_thresholds), args.threshold_window)
+        trained = {m: group for m, group in by_method.items() if group}
+        if args.robustness_eval and trained:
+            generated += robustness_lines(trained, plan, env_id, args.robustness_eval)
         if args.checkpoint_eval:
-            trained = {m: group for m, group in by_method.items() if group}
             generated += checkpoint_lines(env_id, trained, plan, int(args.checkpoint_eval[0]), args.checkpoint_eval[1],
                                           tuple(args.success_thresholds))
         if args.archive:

@@ -452,6 +452,22 @@ def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_ru
     assert reproduce_paper.checkpoint_lines(REAL, {"ours": archived}, plan, 3, 0.5, (0.0,)) == lines
 
 
+def test_the_robustness_report_evaluates_the_final_models_with_its_keywords_over_their_runs(room_runs, tmp_path):
+    root, _, made = room_runs
+    reproduce_paper = benchmark_script()
+    plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams={}, env_kwargs={}, eval_episodes=3)
+    lines = reproduce_paper.robustness_lines({"ours": made}, plan, REAL, {"augment": True})
+    report = "\n".join(lines)
+    assert report.startswith("Robustness: the final models on 3 episodes of the fixed task list (seed 0) with "
+                             "augment=True over their runs' environment keywords")
+    for run in made:  # trained on the images as stored (augment=False), played here on augmented ones
+        assert run.env_kwargs["augment"] is False
+        cached = reproduce_paper.read_episodes(run.path / "evaluation_n3_seed0_augment=True.csv")
+        assert cached == runs.evaluate_run(run, 3, 0, {"augment": True})
+    archived = [runs.archive_run(run, tmp_path / "archive") for run in made]
+    assert reproduce_paper.robustness_lines({"ours": archived}, plan, REAL, {"augment": True}) == lines
+
+
 def reading_jobs(root: Path, hyperparams: dict, room_dataset: Path, tau: float) -> list[tuple[runs.RunSpec, dict]]:  # noqa: F811
     """read_checkpoints' jobs for the room_runs under ``root``: both seeds, read at ``tau``."""
     plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams=hyperparams,
@@ -619,6 +635,8 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
         (["--fine-tune", "tau0.1-wrong0", "1e6"], ["--fine-tune takes the source runs' label", "1e6"]),
         (["--methods", "ours", "--fine-tune", "x" * 250, "1000"], ["the run label ours-from_xxx", "has 265 characters, over the 255 of a folder "
                                              "name; name the runs of --fine-tune with --fine-tune-label"]),
+        (["--envs", "VisNav-Real-v0", "--robustness-eval", "augmnet:True"],
+         ["--robustness-eval: VisNav-Real-v0 takes no ['augmnet']; its keywords are ['augment', 'augmentation', "]),
         (["--fine-tune-label", "section51"], ["--fine-tune-label names the runs of --fine-tune", "without --fine-tune"]),
         (["--fine-tune", "", "1000", "--fine-tune-label", "a/b"], ["(e.g. section51); got 'a/b'"]),
     ],
