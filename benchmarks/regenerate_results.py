@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 105 runs of 300k-1M frames, about 129 core-hours on this project's CPU machines by the run
+That is 107 runs of 300k-1M frames, about 130 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -88,16 +88,17 @@ REAL_TAU01_300K_PHOTOMETRIC_ONLY = (*real_tau01_distinct(300_000), "--augmentati
 REAL_TAU01_1M_PHOTOMETRIC_ONLY = (*real_tau01_distinct(1_000_000), "--augmentation", "max_crop:0")
 
 
-def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int,
-                        augmented: bool = False) -> tuple[str, ...]:
+def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int, augmented: bool = False,
+                        label: str | None = None) -> tuple[str, ...]:
     """500k frames on VisNav-Real-v0 (distinct goals, A2C-VN's reward; images as stored unless ``augmented``,
     then with A2C-VN's augmentation) under a success gate from tau ``start`` (up 0.1 at a training SR of
-    0.7), each run fine-tuning its method's ``<method>-<source_suffix>`` run of ``source_frames``;
-    checkpoints read at full difficulty."""
+    0.7), each run fine-tuning its method's ``<method>-<source_suffix>`` run of ``source_frames`` (its runs
+    labelled ``...-from_<label>`` where ``label`` is given); checkpoints read at full difficulty."""
     images = () if augmented else ("--no-augmentation",)
+    named = ("--fine-tune-label", label) if label else ()
     return ("--envs", "VisNav-Real-v0", "--frames", "500000", "--gated-curriculum", f"{start:g}", "0.1", "0.7",
             "--wrong-terminate-reward", "0", "--distinct-goals", *images,
-            "--fine-tune", source_suffix, str(source_frames), "--late-frames", "100000",
+            "--fine-tune", source_suffix, str(source_frames), *named, "--late-frames", "100000",
             "--success-thresholds", "0.8", "0.5", "0.3", "--checkpoint-frames", "100000", "--checkpoint-eval", "200", "1.0")
 
 
@@ -108,8 +109,10 @@ REAL_GATE_SECOND_SUFFIX = f"gate0.6s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GAT
 REAL_GATE_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_SECOND_SUFFIX, 500_000)
 REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M = real_gate_fine_tune(0.2, "tau0.1-wrong0-distinct-aug_max_crop0", 1_000_000,
                                                                     augmented=True)
-REAL_AUGMENTED_AT_TAU1 = real_gate_fine_tune(
-    1.0, f"gate1s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GATE_SECOND_SUFFIX}_500000", 500_000, augmented=True)
+REAL_GATE_THIRD_SUFFIX = f"gate1s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GATE_SECOND_SUFFIX}_500000"
+REAL_AUGMENTED_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_THIRD_SUFFIX, 500_000, augmented=True)
+REAL_AUGMENTED_SUFFIX = f"gate1s0.1t0.7-wrong0-distinct-from_{REAL_GATE_THIRD_SUFFIX}_500000"
+REAL_AUGMENTED_ON_AT_TAU1 = real_gate_fine_tune(1.0, REAL_AUGMENTED_SUFFIX, 500_000, augmented=True, label="section51")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -266,6 +269,8 @@ SECTIONS = (
     real_tau01_section("realtau01-photoonly-1m-gate-aug", REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M),
     # realtau01-noaug-1m-gate3's models on for 500k frames at tau 1 on augmented images.
     real_tau01_section("realtau01-noaug-1m-gate3-aug", REAL_AUGMENTED_AT_TAU1),
+    # realtau01-noaug-1m-gate3-aug's runs on for 500k frames at tau 1 on augmented images.
+    real_tau01_section("realtau01-noaug-1m-gate3-aug2", REAL_AUGMENTED_ON_AT_TAU1),
 )
 
 
