@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 109 runs of 300k-1M frames, about 131 core-hours on this project's CPU machines by the run
+That is 111 runs of 300k-1M frames, about 132 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -114,6 +114,8 @@ REAL_AUGMENTED_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_THIRD_SUFFIX, 500_00
 REAL_AUGMENTED_SUFFIX = f"gate1s0.1t0.7-wrong0-distinct-from_{REAL_GATE_THIRD_SUFFIX}_500000"
 REAL_AUGMENTED_ON_AT_TAU1 = real_gate_fine_tune(1.0, REAL_AUGMENTED_SUFFIX, 500_000, augmented=True, label="section51")
 HALF_LEARNING_RATE = ("--hyperparams", "learning_rate:3.5e-4")  # Table 1's is 7e-4
+REAL_HALF_RATE_ON = (*real_gate_fine_tune(1.0, "gate1s0.1t0.7-learning_rate0.00035-wrong0-distinct-from_section51",
+                                           500_000, augmented=True), *HALF_LEARNING_RATE)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -274,6 +276,8 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate3-aug2", REAL_AUGMENTED_ON_AT_TAU1),
     # The same 500k frames from the same models at half Table 1's learning rate.
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr", (*REAL_AUGMENTED_ON_AT_TAU1, *HALF_LEARNING_RATE)),
+    # realtau01-noaug-1m-gate3-aug2-lr's runs on for 500k frames, the same settings.
+    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", REAL_HALF_RATE_ON),
 )
 
 
