@@ -89,17 +89,19 @@ REAL_TAU01_1M_PHOTOMETRIC_ONLY = (*real_tau01_distinct(1_000_000), "--augmentati
 
 
 def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int, augmented: bool = False,
-                        label: str | None = None) -> tuple[str, ...]:
+                        label: str | None = None, checkpoint_episodes: int = 200) -> tuple[str, ...]:
     """500k frames on VisNav-Real-v0 (distinct goals, A2C-VN's reward; images as stored unless ``augmented``,
     then with A2C-VN's augmentation) under a success gate from tau ``start`` (up 0.1 at a training SR of
     0.7), each run fine-tuning its method's ``<method>-<source_suffix>`` run of ``source_frames`` (its runs
-    labelled ``...-from_<label>`` where ``label`` is given); checkpoints read at full difficulty."""
+    labelled ``...-from_<label>`` where ``label`` is given); checkpoints read at full difficulty on
+    ``checkpoint_episodes`` episodes."""
     images = () if augmented else ("--no-augmentation",)
     named = ("--fine-tune-label", label) if label else ()
     return ("--envs", "VisNav-Real-v0", "--frames", "500000", "--gated-curriculum", f"{start:g}", "0.1", "0.7",
             "--wrong-terminate-reward", "0", "--distinct-goals", *images,
             "--fine-tune", source_suffix, str(source_frames), *named, "--late-frames", "100000",
-            "--success-thresholds", "0.8", "0.5", "0.3", "--checkpoint-frames", "100000", "--checkpoint-eval", "200", "1.0")
+            "--success-thresholds", "0.8", "0.5", "0.3", "--checkpoint-frames", "100000", "--checkpoint-eval",
+            str(checkpoint_episodes), "1.0")
 
 
 REAL_GATE_AFTER_NO_AUGMENTATION_1M = real_gate_fine_tune(0.2, "tau0.1-wrong0-distinct-noaug", 1_000_000)
@@ -114,8 +116,8 @@ REAL_AUGMENTED_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_THIRD_SUFFIX, 500_00
 REAL_AUGMENTED_SUFFIX = f"gate1s0.1t0.7-wrong0-distinct-from_{REAL_GATE_THIRD_SUFFIX}_500000"
 REAL_AUGMENTED_ON_AT_TAU1 = real_gate_fine_tune(1.0, REAL_AUGMENTED_SUFFIX, 500_000, augmented=True, label="section51")
 HALF_LEARNING_RATE = ("--hyperparams", "learning_rate:3.5e-4")  # Table 1's is 7e-4
-REAL_HALF_RATE_ON = (*real_gate_fine_tune(1.0, "gate1s0.1t0.7-learning_rate0.00035-wrong0-distinct-from_section51",
-                                           500_000, augmented=True), *HALF_LEARNING_RATE)
+REAL_HALF_RATE_SUFFIX = "gate1s0.1t0.7-learning_rate0.00035-wrong0-distinct-from_section51"
+REAL_HALF_RATE_ON = (*real_gate_fine_tune(1.0, REAL_HALF_RATE_SUFFIX, 500_000, augmented=True), *HALF_LEARNING_RATE)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -278,6 +280,13 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr", (*REAL_AUGMENTED_ON_AT_TAU1, *HALF_LEARNING_RATE)),
     # realtau01-noaug-1m-gate3-aug2-lr's runs on for 500k frames, the same settings.
     real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", REAL_HALF_RATE_ON),
+    # The checkpoints of the last two, read on 1,000 episodes each.
+    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-ckpt1000",
+                       (*real_gate_fine_tune(1.0, REAL_AUGMENTED_SUFFIX, 500_000, augmented=True, label="section51",
+                                             checkpoint_episodes=1000), *HALF_LEARNING_RATE)),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-ckpt1000",
+                       (*real_gate_fine_tune(1.0, REAL_HALF_RATE_SUFFIX, 500_000, augmented=True, checkpoint_episodes=1000),
+                        *HALF_LEARNING_RATE)),
 )
 
 
