@@ -536,17 +536,19 @@ def pretrained_runs(log_root: Path, label: str, env_id: str, frames: int, seeds:
 
 
 def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Sequence[runs.Run]) -> None:
-    """Check that the runs already labelled ``label`` fine-tune the runs of ``sources``' label (under
-    ``--fine-tune-label``, the label no longer says which), so a report never pools two sources.
+    """Check that the runs already labelled ``label`` fine-tune runs of ``sources``' label and budget
+    (under ``--fine-tune-label`` the label no longer says which), so a report never pools two sources.
 
     :raises ValueError: naming such a run, its source, and the way out.
     """
-    source_labels = {source.label for source in sources}
+    wanted = {(source.label, source.frames) for source in sources}
     for run in runs.find_runs(log_root, label, env_id):
-        source_label = run.trained_agent.parents[2].name if run.trained_agent else None
-        if source_label not in source_labels:
-            raise ValueError(f"--fine-tune: {run.path} fine-tunes {run.trained_agent or 'no model'}, not a run of "
-                             f"{log_root / sources[0].label}; give another --fine-tune-label")
+        agent = run.trained_agent
+        source = runs.Run.load(agent.parent) if agent is not None and agent.parent.is_dir() else None
+        if source is None or (source.label, source.frames) not in wanted:
+            raise ValueError(f"--fine-tune: {run.path} fine-tunes {agent or 'no model'}, not a run of "
+                             f"{log_root / sources[0].label} with {sources[0].frames:,} frames; give another "
+                             "--fine-tune-label")
 
 
 def replace_generated(document: Path, section: str, generated: str) -> None:

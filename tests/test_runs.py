@@ -346,9 +346,11 @@ def test_a_fine_tune_label_is_kept_to_the_runs_of_one_source(room_runs, room_dat
     for label, source in (("ours-from_short", first), ("ours-from_short", second), ("ours-from_unused", first)):
         reproduce_paper.refuse_other_sources(root, label, REAL, [source])  # its source, the source's other seed, a new label
     elsewhere = runs.Run(root / "other" / first.path.relative_to(root / "ours"), first.args, first.config)
-    with pytest.raises(ValueError, match=re.escape(f"{tuned.path} fine-tunes {first.model_path}, not a run of "
-                                                   f"{root / 'other'}; give another --fine-tune-label")):
-        reproduce_paper.refuse_other_sources(root, "ours-from_short", REAL, [elsewhere])
+    longer = dataclasses.replace(first, args={**first.args, "n_timesteps": FRAMES + 1})
+    for other, where in ((elsewhere, f"{root / 'other'} with {FRAMES:,}"), (longer, f"{root / 'ours'} with {FRAMES + 1:,}")):
+        with pytest.raises(ValueError, match=re.escape(f"{tuned.path} fine-tunes {first.model_path}, not a run of "
+                                                       f"{where} frames; give another --fine-tune-label")):
+            reproduce_paper.refuse_other_sources(root, "ours-from_short", REAL, [other])
     with pytest.raises(ValueError, match=re.escape(f"{first.path} fine-tunes no model, not a run of {root / 'ours'}")):
         reproduce_paper.refuse_other_sources(root, "ours", REAL, [first])
 
