@@ -115,9 +115,16 @@ REAL_GATE_THIRD_SUFFIX = f"gate1s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GATE_S
 REAL_AUGMENTED_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_THIRD_SUFFIX, 500_000, augmented=True)
 REAL_AUGMENTED_SUFFIX = f"gate1s0.1t0.7-wrong0-distinct-from_{REAL_GATE_THIRD_SUFFIX}_500000"
 REAL_AUGMENTED_ON_AT_TAU1 = real_gate_fine_tune(1.0, REAL_AUGMENTED_SUFFIX, 500_000, augmented=True, label="section51")
-HALF_LEARNING_RATE = ("--hyperparams", "learning_rate:3.5e-4")  # Table 1's is 7e-4
+
+
+def real_half_rate_fine_tune(source_suffix: str, label: str | None = None,
+                             checkpoint_episodes: int = 200) -> tuple[str, ...]:
+    """:func:`real_gate_fine_tune` at tau 1 on augmented images, at half Table 1's learning rate (7e-4)."""
+    return (*real_gate_fine_tune(1.0, source_suffix, 500_000, augmented=True, label=label,
+                                 checkpoint_episodes=checkpoint_episodes), "--hyperparams", "learning_rate:3.5e-4")
+
+
 REAL_HALF_RATE_SUFFIX = "gate1s0.1t0.7-learning_rate0.00035-wrong0-distinct-from_section51"
-REAL_HALF_RATE_ON = (*real_gate_fine_tune(1.0, REAL_HALF_RATE_SUFFIX, 500_000, augmented=True), *HALF_LEARNING_RATE)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -277,16 +284,14 @@ SECTIONS = (
     # realtau01-noaug-1m-gate3-aug's runs on for 500k frames at tau 1 on augmented images.
     real_tau01_section("realtau01-noaug-1m-gate3-aug2", REAL_AUGMENTED_ON_AT_TAU1),
     # The same 500k frames from the same models at half Table 1's learning rate.
-    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr", (*REAL_AUGMENTED_ON_AT_TAU1, *HALF_LEARNING_RATE)),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr", real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51")),
     # realtau01-noaug-1m-gate3-aug2-lr's runs on for 500k frames, the same settings.
-    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", REAL_HALF_RATE_ON),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX)),
     # The checkpoints of the last two, read on 1,000 episodes each.
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-ckpt1000",
-                       (*real_gate_fine_tune(1.0, REAL_AUGMENTED_SUFFIX, 500_000, augmented=True, label="section51",
-                                             checkpoint_episodes=1000), *HALF_LEARNING_RATE)),
+                       real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51", checkpoint_episodes=1000)),
     real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-ckpt1000",
-                       (*real_gate_fine_tune(1.0, REAL_HALF_RATE_SUFFIX, 500_000, augmented=True, checkpoint_episodes=1000),
-                        *HALF_LEARNING_RATE)),
+                       real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX, checkpoint_episodes=1000)),
 )
 
 

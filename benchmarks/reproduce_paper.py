@@ -676,10 +676,10 @@ def main() -> None:
         parser.error(f"--resolution must be a multiple of {TARGET_POOLING} (the pooling of the regression targets) "
                      f"and at least {MIN_RESOLUTION} (the policy's convolutions); got {args.resolution}")
     for env_id in args.envs:
-        unknown = sorted(set(args.robustness_eval) - env_keywords(env_id))
+        keywords = env_keywords(env_id)
+        unknown = sorted(set(args.robustness_eval) - keywords)
         if unknown:
-            parser.error(f"--robustness-eval: {env_id} takes no {unknown}; its keywords are "
-                         f"{sorted(env_keywords(env_id))}")
+            parser.error(f"--robustness-eval: {env_id} takes no {unknown}; its keywords are {sorted(keywords)}")
     if args.archive and args.include_stopped:
         parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
                      "drop --include-stopped")

@@ -635,8 +635,9 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
         (["--methods", "ours", "--hyperparams", "ent_coef:0.01", "--method-hyperparams", "ours", "ent_coef:0.02"],
          ["['ent_coef'] are given both by --hyperparams and by --method-hyperparams ours"]),
         (["--fine-tune", "tau0.1-wrong0", "1e6"], ["--fine-tune takes the source runs' label", "1e6"]),
-        (["--methods", "ours", "--fine-tune", "x" * 250, "1000"], ["the run label ours-from_xxx", "has 265 characters, over the 255 of a folder "
-                                             "name; name the runs of --fine-tune with --fine-tune-label"]),
+        (["--methods", "ours", "--fine-tune", "x" * 250, "1000"],
+         ["the run label ours-from_xxx", "has 265 characters, over the 255 of a folder name; name the runs of "
+                                         "--fine-tune with --fine-tune-label"]),
         (["--envs", "VisNav-Real-v0", "--robustness-eval", "augmnet:True"],
          ["--robustness-eval: VisNav-Real-v0 takes no ['augmnet']; its keywords are ['augment', 'augmentation', "]),
         (["--fine-tune-label", "section51"], ["--fine-tune-label names the runs of --fine-tune", "without --fine-tune"]),
