@@ -144,12 +144,14 @@ class Section:
     groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = ()
     """(methods, seeds) of each training command, where the block reports fewer runs than every
     method with every seed; none: one command trains them all."""
+    rereads: bool = False
+    """Its runs are an earlier section's, read again: it trains nothing, from scratch too."""
 
     def commands(self, from_records: bool) -> list[list[str]]:
         """The ``reproduce_paper.py`` argument lists that rewrite this block."""
         report = ["--methods", *self.methods, "--seeds", *map(str, self.seeds), *self.args, "--section", self.name]
-        if from_records:
-            return [["--log-root", self.records, *report, "--report-only"]]
+        if from_records or self.rereads:
+            return [["--log-root", self.records if from_records else self.log_root, *report, "--report-only"]]
         trainings = [["--log-root", self.log_root, "--methods", *methods, "--seeds", *map(str, seeds), *self.args,
                       "--section", self.name]
                      for methods, seeds in self.groups]
@@ -157,10 +159,10 @@ class Section:
 
 
 def real_tau01_section(name: str, args: tuple[str, ...], seeds: tuple[int, ...] = (1,),
-                       groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = ()) -> Section:
+                       groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = (), rereads: bool = False) -> Section:
     """A section of Ours' and A2C-VN's runs on the dataset under ``runs/real-tau01``, archived beside each other."""
     return Section(name, "runs/real-tau01", ("ours", "a2c_vn"), seeds, args, records="docs/results/runs/real-tau01",
-                   groups=groups)
+                   groups=groups, rereads=rereads)
 
 
 SECTIONS = (
@@ -289,9 +291,11 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX)),
     # The checkpoints of the last two, read on 1,000 episodes each.
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-ckpt1000",
-                       real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51", checkpoint_episodes=1000)),
+                       (*real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51", checkpoint_episodes=1000),
+                        "--checkpoints-only"), rereads=True),
     real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-ckpt1000",
-                       real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX, checkpoint_episodes=1000)),
+                       (*real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX, checkpoint_episodes=1000), "--checkpoints-only"),
+                       rereads=True),
 )
 
 

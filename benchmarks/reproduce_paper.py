@@ -27,6 +27,8 @@ reaches an SR there. Under a curriculum the training SR cannot show that, since 
 difficulty moves with the curriculum (a success gate raises tau whenever the training SR reaches
 its threshold). ``--read-checkpoints-alongside`` reads the checkpoints in a second process while
 the runs train, on a core of their own, so that the report does not wait for them afterwards.
+``--report-only --checkpoints-only`` makes a block of the checkpoint tables alone, for another
+reading (more episodes, another TAU) of runs that another block reports in full.
 """
 
 from __future__ import annotations
@@ -255,17 +257,25 @@ def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, e
     return references
 
 
+def runs_lines(env_id: str, by_method: dict[str, list[runs.Run]]) -> list[str]:
+    """Markdown: one environment's heading and the runs reported under it (their seeds, frames and log root)."""
+    trained = {m: group for m, group in by_method.items() if group}
+    if not trained:
+        return [f"### {env_id}", "", "No finished runs yet.", ""]
+    return [f"### {env_id}", "",
+            "Runs: " + ", ".join(f"{runs.METHOD_TITLES[m]} seeds {[r.seed for r in g]} "
+                                 f"({', '.join(f'{r.trained_frames:,}' for r in g)} frames, `{g[0].path.parent.parent}`)"
+                                 for m, g in trained.items()), ""]
+
+
 def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Plan, section: str,
                 figures: Path, docs: Path, late_frames: int, success_thresholds: tuple[float, ...] = SUCCESS_THRESHOLDS,
                 threshold_window: int | None = None) -> list[str]:
     """Markdown (tables, figure links) for one environment; writes its figures."""
-    lines = [f"### {env_id}", ""]
+    lines = runs_lines(env_id, by_method)
     trained = {m: group for m, group in by_method.items() if group}
     if not trained:
-        return [*lines, "No finished runs yet.", ""]
-    lines += ["Runs: " + ", ".join(f"{runs.METHOD_TITLES[m]} seeds {[r.seed for r in g]} "
-                                   f"({', '.join(f'{r.trained_frames:,}' for r in g)} frames, `{g[0].path.parent.parent}`)"
-                                   for m, g in trained.items()), ""]
+        return lines
     drawn: set[str] = set()
     for name, group in (("main", MAIN_METHODS), ("ablations", ABLATIONS)):
         methods = [m for m in group if m in trained]
@@ -648,6 +658,10 @@ def main() -> None:
                              "over its run's own (e.g. augment:True: models trained on the images as stored, on "
                              "A2C-VN's augmented images); cached beside the run and tabulated")
     parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
+    parser.add_argument("--checkpoints-only", action="store_true",
+                        help="with --report-only and --checkpoint-eval, the block lists the runs and their checkpoint "
+                             "tables (and --robustness-eval's) without the main tables and figures: another reading of "
+                             "runs whose own block reports them in full")
     parser.add_argument("--include-stopped", action="store_true",
                         help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
     parser.add_argument("--archive", type=Path,
@@ -680,6 +694,9 @@ def main() -> None:
         unknown = sorted(set(args.robustness_eval) - keywords)
         if unknown:
             parser.error(f"--robustness-eval: {env_id} takes no {unknown}; its keywords are {sorted(keywords)}")
+    if args.checkpoints_only and not (args.report_only and args.checkpoint_eval):
+        parser.error("--checkpoints-only reports the checkpoint readings of finished runs: give it with --report-only "
+                     "and --checkpoint-eval")
     if args.archive and args.include_stopped:
         parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
                      "drop --include-stopped")
@@ -788,8 +805,11 @@ def main() -> None:
             else:
                 by_method[method] = method_plan(env_id, method).train_or_load(
                     labels[method], env_id, method=method, pretrained=pretrained.get((env_id, method), ()))
-        generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent, args.late_frames,
-                                 tuple(args.success_thresholds), args.threshold_window)
+        if args.checkpoints_only:
+            generated += runs_lines(env_id, by_method)
+        else:
+            generated += env_section(env_id, by_method, plan, args.section, figures, args.results.parent,
+                                     args.late_frames, tuple(args.success_thresholds), args.threshold_window)
         trained = {m: group for m, group in by_method.items() if group}
         if args.robustness_eval and trained:
             generated += robustness_lines(trained, plan, env_id, args.robustness_eval)

@@ -454,6 +454,35 @@ def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_ru
     assert reproduce_paper.checkpoint_lines(REAL, {"ours": archived}, plan, 3, 0.5, (0.0,)) == lines
 
 
+def test_a_checkpoints_only_block_holds_the_runs_and_their_checkpoint_tables_alone(room_runs, tmp_path, monkeypatch):
+    root, _, made = room_runs
+    reproduce_paper = benchmark_script()
+    results = tmp_path / "RESULTS.md"
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--log-root", str(root), "--envs", REAL, "--methods", "ours",
+                                     "--seeds", "1", "2", "--frames", str(FRAMES), "--report-only", "--checkpoint-eval",
+                                     "3", "0.5", "--checkpoints-only", "--section", "reread", "--results", str(results)])
+    reproduce_paper.main()
+    plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams={}, env_kwargs={}, eval_episodes=1000,
+                     eval_envs=16)
+    lines = [*reproduce_paper.runs_lines(REAL, {"ours": made}),
+             *reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.8,))]
+    begin, end = "<!-- reproduce_paper.py reread: begin -->", "<!-- reproduce_paper.py reread: end -->"
+    assert results.read_text() == "\n".join([begin, *lines, end, ""])
+    assert lines[2].startswith("Runs: Ours seeds [1, 2]")
+    assert not list((tmp_path / "results").iterdir())  # no figures
+    assert not list(made[0].path.glob("evaluation_n1000_*"))  # nor the main evaluation
+
+
+def test_a_checkpoints_only_block_needs_finished_runs_and_their_checkpoint_readings(monkeypatch, capsys):
+    reproduce_paper = benchmark_script()
+    for flags in (["--checkpoint-eval", "200", "1"], ["--report-only"]):
+        monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--checkpoints-only", *flags])
+        with pytest.raises(SystemExit):
+            reproduce_paper.main()
+        assert "--checkpoints-only reports the checkpoint readings of finished runs: give it with --report-only and " \
+               "--checkpoint-eval" in capsys.readouterr().err
+
+
 def test_the_robustness_report_evaluates_the_final_models_with_its_keywords_over_their_runs(room_runs, tmp_path):
     root, _, made = room_runs
     reproduce_paper = benchmark_script()
