@@ -47,6 +47,9 @@ def test_from_scratch_a_section_trains_its_groups_then_reports_them_all(regenera
     assert report[:2] == ["--log-root", "runs/house-fix"]
     whole = next(section for section in regenerate_results.SECTIONS if section.name == "housegate1m")
     assert [command[-1] for command in whole.commands(from_records=False)] == ["housegate1m"]  # one command trains all
+    reread = next(section for section in regenerate_results.SECTIONS if section.rereads)  # another section's runs
+    (command,) = reread.commands(from_records=False)
+    assert command[:2] == ["--log-root", "runs/real-tau01"] and command[-1] == "--report-only"
 
 
 def test_the_archived_sections_regenerate_from_their_records_as_committed(regenerate_results, tmp_path):
