@@ -159,7 +159,8 @@ class Section:
 
 
 def real_tau01_section(name: str, args: tuple[str, ...], seeds: tuple[int, ...] = (1,),
-                       groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = (), rereads: bool = False) -> Section:
+                       groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = (),
+                       rereads: bool = False) -> Section:
     """A section of Ours' and A2C-VN's runs on the dataset under ``runs/real-tau01``, archived beside each other."""
     return Section(name, "runs/real-tau01", ("ours", "a2c_vn"), seeds, args, records="docs/results/runs/real-tau01",
                    groups=groups, rereads=rereads)
