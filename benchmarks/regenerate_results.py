@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 115 runs of 300k-1M frames, about 136 core-hours on this project's CPU machines by the run
+That is 117 runs of 300k-1M frames, about 138 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -109,6 +109,7 @@ REAL_GATE_FIRST_SUFFIX = "gate0.2s0.1t0.7-wrong0-distinct-noaug-from_tau0.1-wron
 REAL_GATE_ON_FROM_TAU06 = real_gate_fine_tune(0.6, REAL_GATE_FIRST_SUFFIX, 500_000)
 REAL_GATE_SECOND_SUFFIX = f"gate0.6s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GATE_FIRST_SUFFIX}_500000"
 REAL_GATE_AT_TAU1 = real_gate_fine_tune(1.0, REAL_GATE_SECOND_SUFFIX, 500_000)
+REAL_GATE_AT_TAU1_READ_AUGMENTED = (*REAL_GATE_AT_TAU1, "--robustness-eval", "augment:True")
 REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M = real_gate_fine_tune(0.2, "tau0.1-wrong0-distinct-aug_max_crop0", 1_000_000,
                                                                     augmented=True)
 REAL_GATE_THIRD_SUFFIX = f"gate1s0.1t0.7-wrong0-distinct-noaug-from_{REAL_GATE_SECOND_SUFFIX}_500000"
@@ -282,7 +283,7 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate2", REAL_GATE_ON_FROM_TAU06),
     # realtau01-noaug-1m-gate2's runs on for 500k frames at tau 1 (the gate starts at its end), their final
     # models also read on A2C-VN's augmented images.
-    real_tau01_section("realtau01-noaug-1m-gate3", (*REAL_GATE_AT_TAU1, "--robustness-eval", "augment:True")),
+    real_tau01_section("realtau01-noaug-1m-gate3", REAL_GATE_AT_TAU1_READ_AUGMENTED),
     # realtau01-photoonly-1m's models fine-tuned for 500k frames on augmented images under the gate from tau 0.2.
     real_tau01_section("realtau01-photoonly-1m-gate-aug", REAL_GATE_AUGMENTED_AFTER_PHOTOMETRIC_ONLY_1M),
     # realtau01-noaug-1m-gate3's models on for 500k frames at tau 1 on augmented images.
@@ -305,6 +306,7 @@ SECTIONS = (
                        groups=SECOND_SEEDS_APART),
     real_tau01_section("realtau01-noaug-1m-gate-s2", REAL_GATE_AFTER_NO_AUGMENTATION_1M, seeds=(1, 2),
                        groups=SECOND_SEEDS_APART),
+    real_tau01_section("realtau01-noaug-1m-gate2-s2", REAL_GATE_ON_FROM_TAU06, seeds=(1, 2), groups=SECOND_SEEDS_APART),
 )
 
 
