@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 119 runs of 300k-1M frames, about 140 core-hours on this project's CPU machines by the run
+That is 121 runs of 300k-1M frames, about 142 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -126,6 +126,8 @@ def real_half_rate_fine_tune(source_suffix: str, label: str | None = None,
 
 
 REAL_HALF_RATE_SUFFIX = "gate1s0.1t0.7-learning_rate0.00035-wrong0-distinct-from_section51"
+REAL_HALF_RATE_FROM_SECTION51 = real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51")
+REAL_HALF_RATE_ON = real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -291,9 +293,9 @@ SECTIONS = (
     # realtau01-noaug-1m-gate3-aug's runs on for 500k frames at tau 1 on augmented images.
     real_tau01_section("realtau01-noaug-1m-gate3-aug2", REAL_AUGMENTED_ON_AT_TAU1),
     # The same 500k frames from the same models at half Table 1's learning rate.
-    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr", real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51")),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr", REAL_HALF_RATE_FROM_SECTION51),
     # realtau01-noaug-1m-gate3-aug2-lr's runs on for 500k frames, the same settings.
-    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX)),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", REAL_HALF_RATE_ON),
     # The checkpoints of the last two, read on 1,000 episodes each.
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-ckpt1000",
                        (*real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51", checkpoint_episodes=1000),
@@ -309,6 +311,7 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate2-s2", REAL_GATE_ON_FROM_TAU06, seeds=(1, 2), groups=SECOND_SEEDS_APART),
     real_tau01_section("realtau01-noaug-1m-gate3-s2", REAL_GATE_AT_TAU1_READ_AUGMENTED, seeds=(1, 2),
                        groups=SECOND_SEEDS_APART),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug-s2", REAL_AUGMENTED_AT_TAU1, seeds=(1, 2), groups=SECOND_SEEDS_APART),
 )
 
 
