@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 123 runs of 300k-1M frames, about 143 core-hours on this project's CPU machines by the run
+That is 125 runs of 300k-1M frames, about 144 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -314,6 +314,7 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate3-aug-s2", REAL_AUGMENTED_AT_TAU1, seeds=(1, 2), groups=SECOND_SEEDS_APART),
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-s2", REAL_HALF_RATE_FROM_SECTION51, seeds=(1, 2),
                        groups=SECOND_SEEDS_APART),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-s2", REAL_HALF_RATE_ON, seeds=(1, 2), groups=SECOND_SEEDS_APART),
 )
 
 
