@@ -357,10 +357,18 @@ def first_reaching(by_frames: dict[int, NavigationMetrics], threshold: float) ->
     return next((float(frames) for frames, metrics in by_frames.items() if metrics.SR >= threshold), math.nan)
 
 
+def late_readings_mean(by_frames: dict[int, NavigationMetrics], readings: int) -> float:
+    """The mean SR of the last ``readings`` of ``by_frames`` (the final model's among them); NaN if
+    there are fewer."""
+    late = [by_frames[frames].SR for frames in sorted(by_frames)[-readings:]]
+    return sum(late) / readings if len(late) == readings else math.nan
+
+
 def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs.Plan, n_episodes: int, tau: float,
-                     success_thresholds: tuple[float, ...]) -> list[str]:
-    """Markdown: the SR of every checkpoint and final model at complexity ``tau``, and the frames
-    until it first reaches each threshold (:func:`checkpoint_evaluations`)."""
+                     success_thresholds: tuple[float, ...], late_readings: int = 4) -> list[str]:
+    """Markdown: the SR of every checkpoint and final model at complexity ``tau``, each run's mean
+    over its last ``late_readings`` of them, and the frames until it first reaches each threshold
+    (:func:`checkpoint_evaluations`)."""
     env_kwargs = checkpoint_env_kwargs(env_id, tau)
     evaluations = {m: {run.seed: checkpoint_evaluations(run, n_episodes, plan.eval_seed, env_kwargs, plan.eval_envs)
                        for run in group}
@@ -373,6 +381,16 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
     lines = [f"Checkpoints and final models evaluated at tau {tau:g}: {n_episodes} episodes of the fixed task list "
              f"(seed {plan.eval_seed}), stochastic policy, {plan.eval_envs} envs per batch; SR by frames trained "
              "(- : no checkpoint there):", "", markdown_table(success), ""]
+    # One final model can sit far from its neighbours (section 54); the late mean is the steadier reading.
+    late = pd.DataFrame.from_dict(
+        {runs.METHOD_TITLES[m]: {f"seed {seed}": late_readings_mean(by_frames, late_readings)
+                                 for seed, by_frames in by_seed.items()}
+         for m, by_seed in evaluations.items()},
+        orient="index")
+    if late.shape[1] > 1:
+        late["mean"] = late.mean(axis=1, skipna=False)
+    lines += [f"Mean SR at tau {tau:g} of each run's last {late_readings} readings above (its final model and the "
+              f"checkpoints before it; - : fewer readings):", "", markdown_table(late), ""]
     for threshold in success_thresholds:
         reached = pd.DataFrame.from_dict(
             {runs.METHOD_TITLES[m]: {f"seed {seed}": first_reaching(by_frames, threshold)
@@ -649,6 +667,9 @@ def main() -> None:
                         help="evaluate every checkpoint and final model on EPISODES episodes of the fixed task list at "
                              "curriculum complexity TAU, and tabulate the frames until that SR first reaches each "
                              "--success-thresholds")
+    parser.add_argument("--late-readings", type=int, default=4,
+                        help="with --checkpoint-eval, also tabulate each run's mean SR over its last LATE_READINGS "
+                             "readings (its final model and the checkpoints before it; default 4)")
     parser.add_argument("--read-checkpoints-alongside", action="store_true",
                         help="with --checkpoint-frames and --checkpoint-eval, a second process reads each checkpoint "
                              "as training saves it (it takes a core), so the report need not read them all after "
@@ -683,6 +704,8 @@ def main() -> None:
                                      and 0 <= args.checkpoint_eval[1] <= 1):
         parser.error(f"--checkpoint-eval is EPISODES (a whole number, at least 1) and TAU (in [0, 1]); "
                      f"got {args.checkpoint_eval}")
+    if args.late_readings < 1:
+        parser.error(f"--late-readings is a number of readings to average, at least 1; got {args.late_readings}")
     if args.read_checkpoints_alongside and not (args.checkpoint_frames and args.checkpoint_eval and not args.report_only):
         parser.error("--read-checkpoints-alongside reads the checkpoints of runs being trained: give it with "
                      "--checkpoint-frames and --checkpoint-eval, without --report-only")
@@ -815,7 +838,7 @@ def main() -> None:
             generated += robustness_lines(trained, plan, env_id, args.robustness_eval)
         if args.checkpoint_eval:
             generated += checkpoint_lines(env_id, trained, plan, int(args.checkpoint_eval[0]), args.checkpoint_eval[1],
-                                          tuple(args.success_thresholds))
+                                          tuple(args.success_thresholds), args.late_readings)
         if args.archive:
             archive(by_method, plan, env_id, args.archive)
     replace_generated(args.results, args.section, "\n".join(generated))

@@ -454,6 +454,24 @@ def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_ru
     assert reproduce_paper.checkpoint_lines(REAL, {"ours": archived}, plan, 3, 0.5, (0.0,)) == lines
 
 
+def test_the_late_mean_averages_each_runs_last_readings_and_needs_that_many(room_runs):
+    root, _, made = room_runs
+    reproduce_paper = benchmark_script()
+    plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams={}, env_kwargs={}, eval_episodes=3)
+    env_kwargs = reproduce_paper.checkpoint_env_kwargs(REAL, 0.5)
+    readings = {run.seed: [metrics.SR for _, metrics in sorted(reproduce_paper.checkpoint_evaluations(
+        run, 3, plan.eval_seed, env_kwargs, plan.eval_envs).items())] for run in made}
+    assert all(len(srs) == 2 for srs in readings.values())  # the checkpoint at 50 frames and the final model
+    both = "\n".join(reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.8,), late_readings=2))
+    means = [sum(readings[seed]) / 2 for seed in (1, 2)]
+    row = f"| Ours | {means[0]:.3f} | {means[1]:.3f} | {sum(means) / 2:.3f} |"
+    assert "last 2 readings above" in both and f"|  | seed 1 | seed 2 | mean |\n|---|---|---|---|\n{row}" in both
+    last = "\n".join(reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.8,), late_readings=1))
+    assert f"| Ours | {readings[1][-1]:.3f} | {readings[2][-1]:.3f} |" in last  # the final models alone
+    too_many = "\n".join(reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.8,), late_readings=3))
+    assert "|---|---|---|---|\n| Ours | - | - | - |" in too_many
+
+
 def test_a_checkpoints_only_block_holds_the_runs_and_their_checkpoint_tables_alone(room_runs, tmp_path, monkeypatch):
     root, _, made = room_runs
     reproduce_paper = benchmark_script()
@@ -557,6 +575,14 @@ def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, ca
     with pytest.raises(SystemExit):
         reproduce_paper.main()
     assert "--read-checkpoints-alongside reads the checkpoints of runs being trained" in capsys.readouterr().err
+
+
+def test_a_late_mean_of_no_readings_is_refused(monkeypatch, capsys):
+    reproduce_paper = benchmark_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--late-readings", "0"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert "--late-readings is a number of readings to average, at least 1; got 0" in capsys.readouterr().err
 
 
 def test_environment_flags_set_every_run_s_env_kwargs_and_label():
