@@ -31,6 +31,8 @@ ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "benchmarks" / "reproduce_paper.py"
 
 ALL_METHODS = ("paac", "unreal", "a2c_vn", "ours", "ours_no_att", "ours_no_att_dyn")
+MAIN_METHODS = ALL_METHODS[:4]
+"""The paper's four methods, without the ablations."""
 HOUSE_READINGS = ("--late-frames", "100000", "--success-thresholds", "0.8", "0.3", "0.2", "--threshold-window", "500")
 HOUSE_TAU05 = ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum", "0.05", "200000",
                "--wrong-terminate-reward", "0", *HOUSE_READINGS)
@@ -180,7 +182,7 @@ SECTIONS = (
             ("--envs", "VisNav-Real-v0", "--curriculum", "0.1", "200000", "--wrong-terminate-reward", "0")),
     Section("gate", "runs/investigate", ("paac",), (1,),
             ("--envs", "VisNav-Real-v0", "--gated-curriculum", "0.1", "0.1", "0.4", "--wrong-terminate-reward", "0")),
-    Section("house", "runs/house", ("paac", "unreal", "a2c_vn", "ours"), (1,),
+    Section("house", "runs/house", MAIN_METHODS, (1,),
             ("--envs", "VisNav-House-v0", "--frames", "300000", "--curriculum", "0.1", "200000",
              "--wrong-terminate-reward", "0", "--late-frames", "100000")),
     # Reported when seed 1 and PAAC's seed 2 had finished; section 14 adds the other seeds 2.
@@ -315,6 +317,11 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-s2", REAL_HALF_RATE_FROM_SECTION51, seeds=(1, 2),
                        groups=SECOND_SEEDS_APART),
     real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-s2", REAL_HALF_RATE_ON, seeds=(1, 2), groups=SECOND_SEEDS_APART),
+    # realtau01-noaug-1m's command for PAAC and UNREAL, a method and seed at a time, reported beside
+    # Ours' and A2C-VN's two seeds of it: frames to 0.8 for the four main methods in one setting.
+    Section("realtau01-noaug-1m-four", "runs/real-tau01", MAIN_METHODS, (1, 2), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
+            records="docs/results/runs/real-tau01",
+            groups=tuple(((method,), (seed,)) for seed in (1, 2) for method in ("paac", "unreal"))),
 )
 
 
