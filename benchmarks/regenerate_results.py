@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 125 runs of 300k-1M frames, about 144 core-hours on this project's CPU machines by the run
+That is 129 runs of 300k-1M frames, about 148 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -130,6 +130,11 @@ def real_half_rate_fine_tune(source_suffix: str, label: str | None = None,
 REAL_HALF_RATE_SUFFIX = "gate1s0.1t0.7-learning_rate0.00035-wrong0-distinct-from_section51"
 REAL_HALF_RATE_FROM_SECTION51 = real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51")
 REAL_HALF_RATE_ON = real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX)
+# Their checkpoints read again on 1,000 episodes each, in blocks of the checkpoint tables alone.
+REAL_HALF_RATE_FROM_SECTION51_CKPT1000 = (
+    *real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51", checkpoint_episodes=1000), "--checkpoints-only")
+REAL_HALF_RATE_ON_CKPT1000 = (*real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX, checkpoint_episodes=1000),
+                              "--checkpoints-only")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -299,12 +304,8 @@ SECTIONS = (
     # realtau01-noaug-1m-gate3-aug2-lr's runs on for 500k frames, the same settings.
     real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr", REAL_HALF_RATE_ON),
     # The checkpoints of the last two, read on 1,000 episodes each.
-    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-ckpt1000",
-                       (*real_half_rate_fine_tune(REAL_AUGMENTED_SUFFIX, "section51", checkpoint_episodes=1000),
-                        "--checkpoints-only"), rereads=True),
-    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-ckpt1000",
-                       (*real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX, checkpoint_episodes=1000), "--checkpoints-only"),
-                       rereads=True),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-ckpt1000", REAL_HALF_RATE_FROM_SECTION51_CKPT1000, rereads=True),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-ckpt1000", REAL_HALF_RATE_ON_CKPT1000, rereads=True),
     # Second seeds of that chain, each step reported beside its first seed.
     real_tau01_section("realtau01-noaug-1m-s2", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, seeds=(1, 2),
                        groups=SECOND_SEEDS_APART),
@@ -317,6 +318,11 @@ SECTIONS = (
     real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-s2", REAL_HALF_RATE_FROM_SECTION51, seeds=(1, 2),
                        groups=SECOND_SEEDS_APART),
     real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-s2", REAL_HALF_RATE_ON, seeds=(1, 2), groups=SECOND_SEEDS_APART),
+    # The 1,000-episode readings of the half-learning-rate runs, both seeds.
+    real_tau01_section("realtau01-noaug-1m-gate3-aug2-lr-ckpt1000-s2", REAL_HALF_RATE_FROM_SECTION51_CKPT1000,
+                       seeds=(1, 2), rereads=True),
+    real_tau01_section("realtau01-noaug-1m-gate3-aug3-lr-ckpt1000-s2", REAL_HALF_RATE_ON_CKPT1000, seeds=(1, 2),
+                       rereads=True),
     # realtau01-noaug-1m's command for PAAC and UNREAL, a method and seed at a time, reported beside
     # Ours' and A2C-VN's two seeds of it: frames to 0.8 for the four main methods in one setting.
     Section("realtau01-noaug-1m-four", "runs/real-tau01", MAIN_METHODS, (1, 2), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
