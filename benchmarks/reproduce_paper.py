@@ -42,7 +42,7 @@ import re
 import shutil
 import time
 import zipfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import gymnasium as gym
@@ -364,6 +364,14 @@ def late_readings_mean(by_frames: dict[int, NavigationMetrics], readings: int) -
     return sum(late) / readings if len(late) == readings else math.nan
 
 
+def by_method_and_seed(evaluations: dict[str, dict[int, dict[int, NavigationMetrics]]],
+                       reading: Callable[[dict[int, NavigationMetrics]], float]) -> pd.DataFrame:
+    """A row per method and a column per seed: ``reading`` of each run's evaluations by frames."""
+    return pd.DataFrame.from_dict({runs.METHOD_TITLES[m]: {f"seed {seed}": reading(by_frames)
+                                                           for seed, by_frames in by_seed.items()}
+                                   for m, by_seed in evaluations.items()}, orient="index")
+
+
 def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs.Plan, n_episodes: int, tau: float,
                      success_thresholds: tuple[float, ...], late_readings: int = 4) -> list[str]:
     """Markdown: the SR of every checkpoint and final model at complexity ``tau``, each run's mean
@@ -382,21 +390,13 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
              f"(seed {plan.eval_seed}), stochastic policy, {plan.eval_envs} envs per batch; SR by frames trained "
              "(- : no checkpoint there):", "", markdown_table(success), ""]
     # One final model can sit far from its neighbours (section 54); the late mean is the steadier reading.
-    late = pd.DataFrame.from_dict(
-        {runs.METHOD_TITLES[m]: {f"seed {seed}": late_readings_mean(by_frames, late_readings)
-                                 for seed, by_frames in by_seed.items()}
-         for m, by_seed in evaluations.items()},
-        orient="index")
+    late = by_method_and_seed(evaluations, lambda by_frames: late_readings_mean(by_frames, late_readings))
     if late.shape[1] > 1:
         late["mean"] = late.mean(axis=1, skipna=False)
     lines += [f"Mean SR at tau {tau:g} of each run's last {late_readings} readings above (its final model and the "
               f"checkpoints before it; - : fewer readings):", "", markdown_table(late), ""]
     for threshold in success_thresholds:
-        reached = pd.DataFrame.from_dict(
-            {runs.METHOD_TITLES[m]: {f"seed {seed}": first_reaching(by_frames, threshold)
-                                     for seed, by_frames in by_seed.items()}
-             for m, by_seed in evaluations.items()},
-            orient="index")
+        reached = by_method_and_seed(evaluations, lambda by_frames: first_reaching(by_frames, threshold))
         lines += [f"Frames until the SR at tau {tau:g} first reaches {threshold:g} "
                   "(- : no checkpoint or final model did):", "", markdown_table(reached, digits=0), ""]
     final_models = {f"{runs.METHOD_TITLES[m]} seed {seed}": by_frames[max(by_frames)]
