@@ -317,9 +317,10 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
 
     window = threshold_window or plan.window
     for threshold in success_thresholds:
-        reached = runs.threshold_table(named, threshold, window)
+        reached = with_seed_mean(runs.threshold_table(named, threshold, window))
         lines += [f"Frames until the training success rate (last {window} episodes) first reaches {threshold:g} "
-                  "(- : not within the run):", "", markdown_table(reached, digits=0), ""]
+                  f"(- : not within the run{MEAN_OF_MISSED if 'mean' in reached else ''}):", "",
+                  markdown_table(reached, digits=0), ""]
     return lines
 
 
@@ -372,6 +373,16 @@ def by_method_and_seed(evaluations: dict[str, dict[int, dict[int, NavigationMetr
                                    for m, by_seed in evaluations.items()}, orient="index")
 
 
+MEAN_OF_MISSED = "; mean over the seeds, - where any seed's is -"
+"""What a ``mean`` column of frames to a threshold adds to its table's legend."""
+
+
+def with_seed_mean(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` (a column per seed) with a ``mean`` column over the seeds where there are several;
+    NaN where any seed's is, so that a seed which never got there does not pass for a fast one."""
+    return table.assign(mean=table.mean(axis=1, skipna=False)) if table.shape[1] > 1 else table
+
+
 def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs.Plan, n_episodes: int, tau: float,
                      success_thresholds: tuple[float, ...], late_readings: int = 4) -> list[str]:
     """Markdown: the SR of every checkpoint and final model at complexity ``tau``, each run's mean
@@ -390,15 +401,14 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
              f"(seed {plan.eval_seed}), stochastic policy, {plan.eval_envs} envs per batch; SR by frames trained "
              "(- : no checkpoint there):", "", markdown_table(success), ""]
     # One final model can sit far from its neighbours (section 54); the late mean is the steadier reading.
-    late = by_method_and_seed(evaluations, lambda by_frames: late_readings_mean(by_frames, late_readings))
-    if late.shape[1] > 1:
-        late["mean"] = late.mean(axis=1, skipna=False)
+    late = with_seed_mean(by_method_and_seed(evaluations, lambda by_frames: late_readings_mean(by_frames, late_readings)))
     lines += [f"Mean SR at tau {tau:g} of each run's last {late_readings} readings above (its final model and the "
               f"checkpoints before it; - : fewer readings):", "", markdown_table(late), ""]
     for threshold in success_thresholds:
-        reached = by_method_and_seed(evaluations, lambda by_frames: first_reaching(by_frames, threshold))
+        reached = with_seed_mean(by_method_and_seed(evaluations, lambda by_frames: first_reaching(by_frames, threshold)))
         lines += [f"Frames until the SR at tau {tau:g} first reaches {threshold:g} "
-                  "(- : no checkpoint or final model did):", "", markdown_table(reached, digits=0), ""]
+                  f"(- : no checkpoint or final model did{MEAN_OF_MISSED if 'mean' in reached else ''}):", "",
+                  markdown_table(reached, digits=0), ""]
     final_models = {f"{runs.METHOD_TITLES[m]} seed {seed}": by_frames[max(by_frames)]
                     for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()}
     lines += [f"How the final models' episodes at tau {tau:g} end: shares of the episodes (GD: the final distance to "

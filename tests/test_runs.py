@@ -444,7 +444,8 @@ def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_ru
     lines = reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.0,))
     report = "\n".join(lines)
     assert "|  | 50 | 100 |\n|---|---|---|\n| Ours seed 1 | " in report and "\n| Ours seed 2 | " in report
-    assert "|  | seed 1 | seed 2 |\n|---|---|---|\n| Ours | 50 | 50 |" in report  # SR 0: the first checkpoint
+    # SR 0: the first checkpoint, on both seeds and so in their mean
+    assert "- where any seed's is -):\n\n|  | seed 1 | seed 2 | mean |\n|---|---|---|---|\n| Ours | 50 | 50 | 50 |" in report
     # The checkpoint at the last frame is left for the final model, which has learned from the last rollout too.
     name = "evaluation_n3_seed0_complexity=0.5.csv"
     assert sorted(path.name for path in made[0].path.glob(f"*{name}")) == [f"checkpoint50_{name}", name]
@@ -470,6 +471,14 @@ def test_the_late_mean_averages_each_runs_last_readings_and_needs_that_many(room
     assert f"| Ours | {readings[1][-1]:.3f} | {readings[2][-1]:.3f} |" in last  # the final models alone
     too_many = "\n".join(reproduce_paper.checkpoint_lines(REAL, {"ours": made}, plan, 3, 0.5, (0.8,), late_readings=3))
     assert "|---|---|---|---|\n| Ours | - | - | - |" in too_many
+
+
+def test_a_seed_mean_of_frames_to_a_threshold_is_missing_where_any_seed_missed():
+    reproduce_paper = benchmark_script()
+    reached = pd.DataFrame({"seed 1": [100.0, 300.0], "seed 2": [200.0, math.nan]}, index=["Ours", "PAAC"])
+    meaned = reproduce_paper.with_seed_mean(reached)
+    assert meaned.loc["Ours", "mean"] == 150 and math.isnan(meaned.loc["PAAC", "mean"])
+    assert reproduce_paper.with_seed_mean(reached[["seed 1"]]).columns.tolist() == ["seed 1"]  # one seed: no mean
 
 
 def test_a_checkpoints_only_block_holds_the_runs_and_their_checkpoint_tables_alone(room_runs, tmp_path, monkeypatch):
