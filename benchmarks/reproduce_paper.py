@@ -317,10 +317,8 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
 
     window = threshold_window or plan.window
     for threshold in success_thresholds:
-        reached = with_seed_mean(runs.threshold_table(named, threshold, window))
-        lines += [f"Frames until the training success rate (last {window} episodes) first reaches {threshold:g} "
-                  f"(- : not within the run{MEAN_OF_MISSED if 'mean' in reached else ''}):", "",
-                  markdown_table(reached, digits=0), ""]
+        lines += threshold_lines(f"Frames until the training success rate (last {window} episodes) first reaches "
+                                 f"{threshold:g}", "not within the run", runs.threshold_table(named, threshold, window))
     return lines
 
 
@@ -373,14 +371,18 @@ def by_method_and_seed(evaluations: dict[str, dict[int, dict[int, NavigationMetr
                                    for m, by_seed in evaluations.items()}, orient="index")
 
 
-MEAN_OF_MISSED = "; mean over the seeds, - where any seed's is -"
-"""What a ``mean`` column of frames to a threshold adds to its table's legend."""
-
-
 def with_seed_mean(table: pd.DataFrame) -> pd.DataFrame:
     """``table`` (a column per seed) with a ``mean`` column over the seeds where there are several;
     NaN where any seed's is, so that a seed which never got there does not pass for a fast one."""
     return table.assign(mean=table.mean(axis=1, skipna=False)) if table.shape[1] > 1 else table
+
+
+def threshold_lines(heading: str, missed: str, reached: pd.DataFrame) -> list[str]:
+    """Markdown: ``reached`` (frames to a threshold, a column per seed, NaN for ``missed``) under
+    ``heading``, with the seeds' mean where there are several."""
+    seeds = reached.shape[1]
+    legend = f"- : {missed}" + ("; mean over the seeds, - where any seed's is -" if seeds > 1 else "")
+    return [f"{heading} ({legend}):", "", markdown_table(with_seed_mean(reached), digits=0), ""]
 
 
 def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs.Plan, n_episodes: int, tau: float,
@@ -405,10 +407,9 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
     lines += [f"Mean SR at tau {tau:g} of each run's last {late_readings} readings above (its final model and the "
               f"checkpoints before it; - : fewer readings):", "", markdown_table(late), ""]
     for threshold in success_thresholds:
-        reached = with_seed_mean(by_method_and_seed(evaluations, lambda by_frames: first_reaching(by_frames, threshold)))
-        lines += [f"Frames until the SR at tau {tau:g} first reaches {threshold:g} "
-                  f"(- : no checkpoint or final model did{MEAN_OF_MISSED if 'mean' in reached else ''}):", "",
-                  markdown_table(reached, digits=0), ""]
+        lines += threshold_lines(f"Frames until the SR at tau {tau:g} first reaches {threshold:g}",
+                                 "no checkpoint or final model did",
+                                 by_method_and_seed(evaluations, lambda by_frames: first_reaching(by_frames, threshold)))
     final_models = {f"{runs.METHOD_TITLES[m]} seed {seed}": by_frames[max(by_frames)]
                     for m, by_seed in evaluations.items() for seed, by_frames in by_seed.items()}
     lines += [f"How the final models' episodes at tau {tau:g} end: shares of the episodes (GD: the final distance to "
