@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 133 runs of 300k-1M frames, about 151 core-hours on this project's CPU machines by the run
+That is 137 runs of 300k-1M frames, about 154 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -331,6 +331,9 @@ SECTIONS = (
     # Third seeds of realtau01-noaug-1m-four, a method at a time, reported beside its first two.
     Section("realtau01-noaug-1m-four-s3", "runs/real-tau01", MAIN_METHODS, (1, 2, 3), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
             records="docs/results/runs/real-tau01", groups=tuple(((method,), (3,)) for method in MAIN_METHODS)),
+    # Fourth seeds of the same, a method at a time, reported beside the first three.
+    Section("realtau01-noaug-1m-four-s4", "runs/real-tau01", MAIN_METHODS, (1, 2, 3, 4), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
+            records="docs/results/runs/real-tau01", groups=tuple(((method,), (4,)) for method in MAIN_METHODS)),
 )
 
 
