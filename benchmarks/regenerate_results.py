@@ -170,13 +170,19 @@ class Section:
 
 def real_tau01_section(name: str, args: tuple[str, ...], seeds: tuple[int, ...] = (1,),
                        groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = (),
-                       rereads: bool = False) -> Section:
-    """A section of Ours' and A2C-VN's runs on the dataset under ``runs/real-tau01``, archived beside each other."""
-    return Section(name, "runs/real-tau01", ("ours", "a2c_vn"), seeds, args, records="docs/results/runs/real-tau01",
+                       rereads: bool = False, methods: tuple[str, ...] = ("ours", "a2c_vn")) -> Section:
+    """A section of runs on the dataset under ``runs/real-tau01`` (by default Ours' and A2C-VN's),
+    archived beside each other."""
+    return Section(name, "runs/real-tau01", methods, seeds, args, records="docs/results/runs/real-tau01",
                    groups=groups, rereads=rereads)
 
 
-SECOND_SEEDS_APART = ((("ours",), (2,)), (("a2c_vn",), (2,)))
+def one_run_each(methods: tuple[str, ...], seeds: tuple[int, ...]) -> tuple[tuple[tuple[str, ...], tuple[int, ...]], ...]:
+    """Groups that train a method and seed per command, seed by seed."""
+    return tuple(((method,), (seed,)) for seed in seeds for method in methods)
+
+
+SECOND_SEEDS_APART = one_run_each(("ours", "a2c_vn"), (2,))
 """Groups of a section whose seeds 2 were trained a method at a time, beside its seeds 1."""
 
 SECTIONS = (
@@ -325,15 +331,14 @@ SECTIONS = (
                        rereads=True),
     # realtau01-noaug-1m's command for PAAC and UNREAL, a method and seed at a time, reported beside
     # Ours' and A2C-VN's two seeds of it: frames to 0.8 for the four main methods in one setting.
-    Section("realtau01-noaug-1m-four", "runs/real-tau01", MAIN_METHODS, (1, 2), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
-            records="docs/results/runs/real-tau01",
-            groups=tuple(((method,), (seed,)) for seed in (1, 2) for method in ("paac", "unreal"))),
+    real_tau01_section("realtau01-noaug-1m-four", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, seeds=(1, 2),
+                       methods=MAIN_METHODS, groups=one_run_each(("paac", "unreal"), (1, 2))),
     # Third seeds of realtau01-noaug-1m-four, a method at a time, reported beside its first two.
-    Section("realtau01-noaug-1m-four-s3", "runs/real-tau01", MAIN_METHODS, (1, 2, 3), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
-            records="docs/results/runs/real-tau01", groups=tuple(((method,), (3,)) for method in MAIN_METHODS)),
+    real_tau01_section("realtau01-noaug-1m-four-s3", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, seeds=(1, 2, 3),
+                       methods=MAIN_METHODS, groups=one_run_each(MAIN_METHODS, (3,))),
     # Fourth seeds of the same, a method at a time, reported beside the first three.
-    Section("realtau01-noaug-1m-four-s4", "runs/real-tau01", MAIN_METHODS, (1, 2, 3, 4), REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION,
-            records="docs/results/runs/real-tau01", groups=tuple(((method,), (4,)) for method in MAIN_METHODS)),
+    real_tau01_section("realtau01-noaug-1m-four-s4", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, seeds=(1, 2, 3, 4),
+                       methods=MAIN_METHODS, groups=one_run_each(MAIN_METHODS, (4,))),
 )
 
 
