@@ -61,7 +61,7 @@ from sb3_aux.aux_tasks import resolve_aux_tasks
 from sb3_aux.common.torch_layers import TARGET_POOLING
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
 from sb3_aux.envs.augmentation import AugmentationConfig
-from sb3_aux.envs.nav_env import MIN_RESOLUTION
+from sb3_aux.envs.nav_env import MIN_RESOLUTION, check_collision_reward, check_wrong_terminate_reward
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS
 
 MAIN_METHODS = ("paac", "unreal", "a2c_vn", "ours")
@@ -534,15 +534,18 @@ def hyperparameter_label(overrides: dict) -> str:
 
 def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
                  distinct_goals: bool = False, augment: bool = True,
-                 augmentation: Mapping | None = None) -> tuple[dict, str]:
+                 augmentation: Mapping | None = None, collision_reward: float | None = None) -> tuple[dict, str]:
     """The environment keywords of every run (training and evaluation) that the flags set, and
-    the run-label suffix that names them (``-wrong<R>``, ``-res<R>``, ``-distinct``, ``-noaug``,
-    ``-aug_<field><value>``); none by default. ``augmentation``'s ranges become lists, as a
-    run's args.yml gives them back."""
+    the run-label suffix that names them (``-wrong<R>``, ``-collide<R>``, ``-res<R>``, ``-distinct``,
+    ``-noaug``, ``-aug_<field><value>``); none by default. ``augmentation``'s ranges become lists,
+    as a run's args.yml gives them back."""
     env_kwargs, suffix = {}, ""
     if wrong_terminate_reward is not None:
         env_kwargs["wrong_terminate_reward"] = wrong_terminate_reward
         suffix += f"-wrong{wrong_terminate_reward:g}"
+    if collision_reward is not None:
+        env_kwargs["collision_reward"] = collision_reward
+        suffix += f"-collide{collision_reward:g}"
     if resolution is not None:
         env_kwargs["resolution"] = resolution
         suffix += f"-res{resolution}"
@@ -624,6 +627,9 @@ def main() -> None:
     parser.add_argument("--wrong-terminate-reward", type=float,
                         help="reward of a wrong terminate in both environments (the paper's -0.1 by default; "
                              "A2C-VN's 0); runs are labelled <method>...-wrong<R>")
+    parser.add_argument("--collision-reward", type=float,
+                        help="reward of a forward or backward move that a wall blocks, in both environments (the "
+                             "paper's 0 by default; A2C-VN's -0.01); runs are labelled <method>...-collide<R>")
     parser.add_argument("--resolution", type=int,
                         help="image side in pixels of both environments, for training and evaluation (default 84; a "
                              "multiple of 4, the pooling of the regression targets); runs are labelled <method>...-res<R>")
@@ -723,6 +729,13 @@ def main() -> None:
     if args.resolution is not None and (args.resolution < MIN_RESOLUTION or args.resolution % TARGET_POOLING):
         parser.error(f"--resolution must be a multiple of {TARGET_POOLING} (the pooling of the regression targets) "
                      f"and at least {MIN_RESOLUTION} (the policy's convolutions); got {args.resolution}")
+    for flag, reward, check in (("--wrong-terminate-reward", args.wrong_terminate_reward, check_wrong_terminate_reward),
+                                ("--collision-reward", args.collision_reward, check_collision_reward)):
+        try:
+            if reward is not None:
+                check(reward)
+        except ValueError as error:
+            parser.error(f"{flag}: {error}")
     for env_id in args.envs:
         keywords = env_keywords(env_id)
         unknown = sorted(set(args.robustness_eval) - keywords)
@@ -751,6 +764,8 @@ def main() -> None:
         gate = {"start": start, "step": step, "threshold": threshold, "verbose": 1}  # train.log lists the rises
         hyperparams["callback"] = [{"sb3_aux.common.callbacks.SuccessGatedCurriculumCallback": gate}]
         label_suffix = f"-gate{start:g}s{step:g}t{threshold:g}"
+    if args.collision_reward:  # a success after many blocked moves has a reward <= 0: log success itself
+        hyperparams["monitor_kwargs"] = {"info_keywords": ("is_success",)}
     if args.learning_starts:
         hyperparams["learning_starts"] = args.learning_starts
         label_suffix += f"-warm{args.learning_starts}"
@@ -772,8 +787,8 @@ def main() -> None:
         parser.error(str(error))
     taken = sorted({key for own in overrides.values() for key in own} & set(hyperparams))
     if taken:
-        parser.error(f"{taken} are set by --curriculum, --gated-curriculum or --learning-starts: give them there, "
-                     "not in --hyperparams or --method-hyperparams")
+        parser.error(f"{taken} are set by --curriculum, --gated-curriculum, --learning-starts or --collision-reward: "
+                     "give them there, not in --hyperparams or --method-hyperparams")
     dataset_only = {"--distinct-goals": (args.distinct_goals, "goals"),
                     "--no-augmentation": (args.no_augmentation, "stored images (the houses render theirs unaugmented)"),
                     "--augmentation": (args.augmentation, "augmented images (the houses render theirs unaugmented)")}
@@ -787,7 +802,8 @@ def main() -> None:
     except ValueError as error:
         parser.error(f"--augmentation: {error}")
     env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
-                                          augment=not args.no_augmentation, augmentation=args.augmentation)
+                                          augment=not args.no_augmentation, augmentation=args.augmentation,
+                                          collision_reward=args.collision_reward)
     if args.fine_tune:
         source = args.fine_tune_label or (f"{source_suffix}_{source_frames}" if source_suffix else source_frames)
         env_suffix += f"-from_{source}"

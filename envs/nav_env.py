@@ -24,6 +24,8 @@ MAX_DEPTH = 10.0
 """Depth observations are clipped to this range in metres."""
 SUCCESS_REWARD = 1.0
 WRONG_TERMINATE_REWARD = -0.1
+COLLISION_REWARD = 0.0
+"""Reward of a blocked forward or backward move: none, as in the paper (A2C-VN gave -0.01)."""
 RENDER_PANEL = 256
 """Height in pixels of each panel of ``render()``."""
 
@@ -39,12 +41,19 @@ def check_resolution(resolution: int) -> int:
     return int(resolution)
 
 
-def check_wrong_terminate_reward(reward: float) -> float:
+def check_penalty(name: str, reward: float, defaults: str) -> float:
+    """``reward`` as a float, or a ValueError naming ``name`` unless it is a number in [-1, 0]."""
     if isinstance(reward, bool) or not isinstance(reward, (int, float, np.integer, np.floating)) or not -1.0 <= reward <= 0.0:
-        raise ValueError(
-            f"wrong_terminate_reward must be a number in [-1, 0] (the paper's -0.1; A2C-VN's 0), got {reward!r}."
-        )
+        raise ValueError(f"{name} must be a number in [-1, 0] ({defaults}), got {reward!r}.")
     return float(reward)
+
+
+def check_wrong_terminate_reward(reward: float) -> float:
+    return check_penalty("wrong_terminate_reward", reward, "the paper's -0.1; A2C-VN's 0")
+
+
+def check_collision_reward(reward: float) -> float:
+    return check_penalty("collision_reward", reward, "the paper's 0; A2C-VN's -0.01")
 
 
 def check_complexity(complexity: float) -> float:
@@ -113,6 +122,8 @@ class LatticeNavEnv(gym.Env):
     :param render_mode: ``None`` or ``"rgb_array"``.
     :param wrong_terminate_reward: reward of a terminate away from the goal, in [-1, 0]
         (the paper's -0.1; A2C-VN used 0).
+    :param collision_reward: reward of a forward or backward move that a wall blocks, in [-1, 0]
+        (the paper's 0; A2C-VN used -0.01).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
@@ -129,6 +140,7 @@ class LatticeNavEnv(gym.Env):
         complexity: float = 1.0,
         render_mode: str | None = None,
         wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
+        collision_reward: float = COLLISION_REWARD,
     ):
         super().__init__()
         if render_mode not in (None, "rgb_array"):
@@ -137,6 +149,7 @@ class LatticeNavEnv(gym.Env):
         self.complexity = check_complexity(complexity)
         self.render_mode = render_mode
         self.wrong_terminate_reward = check_wrong_terminate_reward(wrong_terminate_reward)
+        self.collision_reward = check_collision_reward(collision_reward)
         self.observation_space = navigation_observation_space(self.resolution)
         self.action_space = spaces.Discrete(N_ACTIONS)
         self._distance_cache: dict[int, GoalDistances] = {}
@@ -229,6 +242,7 @@ class LatticeNavEnv(gym.Env):
             if action in (FORWARD, BACKWARD):
                 collided = next_state == self.state
                 self.traveled_distance += 0.0 if collided else self.graph.cell_size
+                reward = self.collision_reward if collided else 0.0
             self.state = next_state
             self.trajectory.append(next_state)
         observation = self._observation(_ONE_HOT_ACTIONS[action], reward)

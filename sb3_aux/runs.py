@@ -25,7 +25,10 @@ taken ``n_envs * k`` frames. Success is derived from the episode reward: the env
 +1 only for terminating at the goal, -0.1 (``wrong_terminate_reward``, at most 0) for terminating
 elsewhere and 0 otherwise, so an
 episode succeeded exactly when its reward is positive (this needs no extra monitor column, so
-it works on any run).
+it works on any run). A ``collision_reward`` below 0 breaks that rule (a success after many
+blocked moves sums to at most 0), so such runs log ``is_success`` in their monitor files
+(rl-zoo3's ``monitor_kwargs: {info_keywords: [is_success]}``) and :func:`load_episodes` reads it
+where a file has it.
 """
 
 from __future__ import annotations
@@ -373,7 +376,7 @@ def load_episodes(run: Run | str | Path) -> pd.DataFrame:
 
     Columns (:data:`EPISODE_COLUMNS`): ``frames`` (run frames when the episode ended, see the
     module docstring), ``env`` (monitor file index), ``length`` (steps), ``reward``, ``success``
-    (reward > 0).
+    (the monitor's ``is_success`` column where it logs one, else reward > 0).
     """
     path = run.path if isinstance(run, Run) else Path(run)
     files = get_monitor_files(str(path))
@@ -387,7 +390,7 @@ def load_episodes(run: Run | str | Path) -> pd.DataFrame:
             "env": int(Path(file).name.split(".")[0]),
             "length": monitor["l"],
             "reward": monitor["r"],
-            "success": monitor["r"] > 0,
+            "success": monitor["is_success"].astype(bool) if "is_success" in monitor else monitor["r"] > 0,
         }))
     episodes = pd.concat(tables, ignore_index=True)
     return episodes.sort_values(["frames", "env"], ignore_index=True)[list(EPISODE_COLUMNS)]

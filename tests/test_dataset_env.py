@@ -169,6 +169,20 @@ def test_wrong_terminate_reward_is_configurable_and_checked(a2cvn_file):
             DatasetNavEnv(a2cvn_file, augment=False, verbose=0, wrong_terminate_reward=bad)
 
 
+def test_collision_reward_charges_blocked_moves_only(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0, wrong_terminate_reward=0.0, collision_reward=-0.01)
+    start_at(env, (0, 1), 2)  # facing the grid's edge
+    observation, reward, terminated, _, info = env.step(FORWARD)
+    assert info["collided"] and (reward, terminated) == (-0.01, False)
+    assert observation["last_reward"].tolist() == [pytest.approx(-0.01)]
+    for action in (TURN_LEFT, FORWARD):  # a turn, then a free move
+        _, reward, _, _, info = env.step(action)
+        assert not info["collided"] and reward == 0.0
+    for bad in (0.01, -1.5, None):
+        with pytest.raises(ValueError, match="collision_reward must be a number in \\[-1, 0\\] \\(the paper's 0; A2C-VN's -0.01\\)"):
+            DatasetNavEnv(a2cvn_file, augment=False, verbose=0, collision_reward=bad)
+
+
 def test_each_step_shows_one_of_the_images_stored_for_the_state(env):
     cell, heading = (3, 1), 0  # 3 stored images
     assert images_per_slot(*cell, heading) == 3

@@ -15,16 +15,19 @@ import time
 import zipfile
 from pathlib import Path
 
+import gymnasium as gym
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
 import torch as th
 import yaml
+from stable_baselines3.common.monitor import Monitor
 from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
 
 from sb3_aux import runs
 from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
+from sb3_aux.envs.lattice import FORWARD, TERMINATE
 
 REAL, HOUSE = "VisNav-Real-v0", "VisNav-House-v0"
 TINY = {"n_envs": 2, "n_steps": 5, "replay_buffer_size": 60, "replay_batch_size": 2, "replay_sequence_length": 4}
@@ -185,8 +188,21 @@ def test_monitor_success_matches_the_env_is_success(room_runs):
         for env in range(TINY["n_envs"]):
             logged = pd.read_csv(run.path / f"{env}.monitor.csv", skiprows=1)
             assert episodes.loc[episodes["env"] == env, "success"].tolist() == logged["is_success"].tolist()
+            assert logged["is_success"].tolist() == (logged["r"] > 0).tolist()  # the rule of runs without the column
         successes += episodes["success"].sum()
     assert successes > 0  # the comparison saw both outcomes
+
+
+def test_a_success_after_blocked_moves_counts_from_is_success_not_reward(room_dataset, tmp_path):  # noqa: F811
+    env = Monitor(gym.make(REAL, **room_env_kwargs(room_dataset), collision_reward=-0.5), str(tmp_path / "0"),
+                  info_keywords=("is_success",))
+    goal = int(env.unwrapped.goal_candidates[0])  # a goal faces a wall or the edge: forward is blocked
+    env.reset(seed=0, options={"goal_state": goal, "start_state": goal})
+    rewards = [env.step(FORWARD)[1] for _ in range(3)] + [env.step(TERMINATE)[1]]
+    env.close()
+    assert rewards == [-0.5, -0.5, -0.5, 1.0]
+    episodes = runs.load_episodes(tmp_path)
+    assert episodes[["reward", "success"]].values.tolist() == [[-0.5, True]]
 
 
 def test_curves_plot_and_threshold_table_of_real_runs(room_runs):
@@ -594,11 +610,23 @@ def test_a_late_mean_of_no_readings_is_refused(monkeypatch, capsys):
     assert "--late-readings is a number of readings to average, at least 1; got 0" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("flag, name", [("--wrong-terminate-reward", "wrong_terminate_reward"),
+                                        ("--collision-reward", "collision_reward")])
+def test_a_reward_outside_minus_one_to_zero_is_refused(monkeypatch, capsys, flag, name):
+    reproduce_paper = benchmark_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", flag, "0.01"])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert f"{flag}: {name} must be a number in [-1, 0]" in capsys.readouterr().err
+
+
 def test_environment_flags_set_every_run_s_env_kwargs_and_label():
     reproduce_paper = benchmark_script()
     assert reproduce_paper.env_settings(None, None) == ({}, "")
     assert reproduce_paper.env_settings(0.0, 128) == ({"wrong_terminate_reward": 0.0, "resolution": 128}, "-wrong0-res128")
     assert reproduce_paper.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
+    assert reproduce_paper.env_settings(0.0, None, collision_reward=-0.01) == (
+        {"wrong_terminate_reward": 0.0, "collision_reward": -0.01}, "-wrong0-collide-0.01")
     assert reproduce_paper.env_settings(0.0, None, distinct_goals=True) == (
         {"wrong_terminate_reward": 0.0, "distinct_goals": True}, "-wrong0-distinct")
     assert reproduce_paper.env_settings(0.0, None, distinct_goals=True, augment=False) == (
@@ -705,6 +733,8 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
         (["--envs", "VisNav-Real-v0", "--robustness-eval", "augmnet:True"],
          ["--robustness-eval: VisNav-Real-v0 takes no ['augmnet']; its keywords are ['augment', 'augmentation', "]),
         (["--fine-tune-label", "section51"], ["--fine-tune-label names the runs of --fine-tune", "without --fine-tune"]),
+        (["--collision-reward", "-0.01", "--hyperparams", "monitor_kwargs:{}"],  # the flag logs is_success
+         ["['monitor_kwargs'] are set by --curriculum, --gated-curriculum, --learning-starts or --collision-reward"]),
         (["--fine-tune", "", "1000", "--fine-tune-label", "a/b"], ["(e.g. section51); got 'a/b'"]),
     ],
 )
