@@ -88,6 +88,10 @@ REAL_TAU01_300K_CROP_ONLY = (*real_tau01_distinct(300_000), "--augmentation", "c
                              "max_noise_std:0")
 REAL_TAU01_300K_PHOTOMETRIC_ONLY = (*real_tau01_distinct(300_000), "--augmentation", "max_crop:0")
 REAL_TAU01_1M_PHOTOMETRIC_ONLY = (*real_tau01_distinct(1_000_000), "--augmentation", "max_crop:0")
+REAL_FROM_COLLAPSE = (*real_tau01_distinct(300_000), "--no-augmentation",
+                      "--fine-tune", "tau0.1-wrong0-distinct-noaug", "1000000")
+"""300k frames more of REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION's runs, the same settings."""
+REAL_FROM_COLLAPSE_BLOCKED_MOVE_COST = (*REAL_FROM_COLLAPSE, "--collision-reward", "-0.01")
 
 
 def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int, augmented: bool = False,
@@ -339,6 +343,11 @@ SECTIONS = (
     # Fourth seeds of the same, a method at a time, reported beside the first three.
     real_tau01_section("realtau01-noaug-1m-four-s4", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, seeds=(1, 2, 3, 4),
                        methods=MAIN_METHODS, groups=one_run_each(MAIN_METHODS, (4,))),
+    # PAAC's seed 4 of realtau01-noaug-1m-four-s4, which stopped terminating, on for 300k frames with
+    # A2C-VN's -0.01 per blocked move, and without it.
+    real_tau01_section("realtau01-paac-s4-collide", REAL_FROM_COLLAPSE_BLOCKED_MOVE_COST, seeds=(4,),
+                       methods=("paac",)),
+    real_tau01_section("realtau01-paac-s4-nocollide", REAL_FROM_COLLAPSE, seeds=(4,), methods=("paac",)),
 )
 
 
