@@ -25,8 +25,8 @@ taken ``n_envs * k`` frames. Success is derived from the episode reward: the env
 +1 only for terminating at the goal, -0.1 (``wrong_terminate_reward``, at most 0) for terminating
 elsewhere and 0 otherwise, so an
 episode succeeded exactly when its reward is positive (this needs no extra monitor column, so
-it works on any run). A ``collision_reward`` below 0 breaks that rule (a success after many
-blocked moves sums to at most 0), so such runs log ``is_success`` in their monitor files
+it works on any run). A ``collision_reward`` below 0 breaks that rule (a success after enough
+blocked moves sums to 0 or less), so such runs log ``is_success`` in their monitor files
 (rl-zoo3's ``monitor_kwargs: {info_keywords: [is_success]}``) and :func:`load_episodes` reads it
 where a file has it.
 """
