@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 142 runs of 300k-1M frames, about 158 core-hours on this project's CPU machines by the run
+That is 143 runs of 300k-1M frames, about 159 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -349,9 +349,12 @@ SECTIONS = (
                        methods=("paac",)),
     real_tau01_section("realtau01-paac-s4-nocollide", REAL_FROM_COLLAPSE, seeds=(4,), methods=("paac",)),
     # Fifth seeds of realtau01-noaug-1m-four for UNREAL, A2C-VN and Ours, a method at a time, reported
-    # beside their first four (PAAC's seed 5 is not run yet).
+    # beside their first four (PAAC's seed 5 is the next Section's).
     real_tau01_section("realtau01-noaug-1m-four-s5", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, seeds=(1, 2, 3, 4, 5),
                        methods=MAIN_METHODS[1:], groups=one_run_each(MAIN_METHODS[1:], (5,))),
+    # PAAC's seed 5, reported beside the other methods' five seeds.
+    real_tau01_section("realtau01-noaug-1m-four-s5-paac", REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, seeds=(1, 2, 3, 4, 5),
+                       methods=MAIN_METHODS, groups=one_run_each(("paac",), (5,))),
 )
 
 
