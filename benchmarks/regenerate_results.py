@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 146 runs of 300k-1M frames, about 161 core-hours on this project's CPU machines by the run
+That is 148 runs of 300k-1M frames, about 162 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -94,6 +94,8 @@ REAL_FROM_COLLAPSE = (*real_tau01_distinct(300_000), "--no-augmentation",
 REAL_FROM_COLLAPSE_BLOCKED_MOVE_COST = (*REAL_FROM_COLLAPSE, "--collision-reward", "-0.01")
 REAL_TAU01_1M_BLOCKED_MOVE_COST = (*REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, "--collision-reward", "-0.01")
 """REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION with A2C-VN's -0.01 per blocked move from the first frame."""
+REAL_TAU01_1M_HALF_RATE = (*REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, "--hyperparams", "learning_rate:0.00035")
+"""REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION at half Table 1's learning rate (7e-4)."""
 
 
 def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int, augmented: bool = False,
@@ -361,6 +363,9 @@ SECTIONS = (
     # recovered from it), and what does it do to A2C-VN's and Ours' frames to 0.8?
     real_tau01_section("realtau01-collide-s4", REAL_TAU01_1M_BLOCKED_MOVE_COST, seeds=(4,),
                        methods=("paac", "a2c_vn", "ours"), groups=one_run_each(("paac", "a2c_vn", "ours"), (4,))),
+    # PAAC at half the learning rate on the two seeds that collapsed at 700k-750k frames.
+    real_tau01_section("realtau01-paac-halflr", REAL_TAU01_1M_HALF_RATE, seeds=(4, 5), methods=("paac",),
+                       groups=one_run_each(("paac",), (4, 5))),
 )
 
 
