@@ -30,7 +30,7 @@ from sb3_aux.envs.dataset_format import load_dataset, open_dataset_file, resolut
 from sb3_aux.envs.house_capture import default_dataset_path
 from sb3_aux.envs.house_map import MapFrame, draw_episode
 from sb3_aux.envs.lattice import FORWARD, N_HEADINGS, GoalDistances, LatticeGraph
-from sb3_aux.envs.nav_env import COLLISION_REWARD, MAX_DEPTH, WRONG_TERMINATE_REWARD, LatticeNavEnv
+from sb3_aux.envs.nav_env import COLLISION_REWARD, MAX_DEPTH, TURN_REWARD, WRONG_TERMINATE_REWARD, LatticeNavEnv
 
 MAP_PIXELS_PER_METRE = 80
 """Scale of :func:`coverage_map` pictures (16 pixels per 0.2 m cell)."""
@@ -186,6 +186,7 @@ class DatasetNavEnv(LatticeNavEnv):
         (the paper's -0.1; A2C-VN used 0).
     :param collision_reward: reward of a forward or backward move that a wall blocks, in [-1, 0]
         (the paper's 0; A2C-VN used -0.01).
+    :param turn_reward: reward of every turn, in [-1, 0] (the paper's 0; A2C-VN's environment: -0.01).
     :param verbose: 1 prints which dataset is used (once per process and file), 0 is silent.
     :param distinct_goals: draw goals only among the goal states whose stored images are each
         nearest in pixels to a view of their own success region (:func:`view_confusion` 0), not
@@ -204,10 +205,11 @@ class DatasetNavEnv(LatticeNavEnv):
         distinct_goals: bool = False,
         augmentation: AugmentationConfig | dict | None = None,
         collision_reward: float = COLLISION_REWARD,
+        turn_reward: float = TURN_REWARD,
     ):
         super().__init__(
             resolution=resolution, complexity=complexity, render_mode=render_mode,
-            wrong_terminate_reward=wrong_terminate_reward, collision_reward=collision_reward,
+            wrong_terminate_reward=wrong_terminate_reward, collision_reward=collision_reward, turn_reward=turn_reward,
         )
         if not isinstance(distinct_goals, (bool, np.bool_)):
             raise ValueError(f"distinct_goals must be True or False, got {distinct_goals!r}.")

@@ -10,7 +10,7 @@ from sb3_aux.envs.house_layout import EVALUATION_SEEDS, N_STANDARD_HOUSES, House
 from sb3_aux.envs.house_map import draw_episode, draw_house, house_frame
 from sb3_aux.envs.house_scene import RENDERERS, HouseScene
 from sb3_aux.envs.lattice import HEADING_YAWS, N_HEADINGS, LatticeGraph
-from sb3_aux.envs.nav_env import COLLISION_REWARD, MAX_DEPTH, WRONG_TERMINATE_REWARD, LatticeNavEnv
+from sb3_aux.envs.nav_env import COLLISION_REWARD, MAX_DEPTH, TURN_REWARD, WRONG_TERMINATE_REWARD, LatticeNavEnv
 
 GOAL_VIEW_DISTANCE = 1.0
 """A goal pose faces furniture or a wall decoration at most this far away (m)."""
@@ -63,6 +63,7 @@ class HouseNavEnv(LatticeNavEnv):
         (the paper's -0.1; A2C-VN used 0).
     :param collision_reward: reward of a forward or backward move that a wall blocks, in [-1, 0]
         (the paper's 0; A2C-VN used -0.01).
+    :param turn_reward: reward of every turn, in [-1, 0] (the paper's 0; A2C-VN's environment: -0.01).
     """
 
     def __init__(
@@ -77,10 +78,11 @@ class HouseNavEnv(LatticeNavEnv):
         render_mode: str | None = None,
         wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
         collision_reward: float = COLLISION_REWARD,
+        turn_reward: float = TURN_REWARD,
     ):
         super().__init__(
             resolution=resolution, complexity=complexity, render_mode=render_mode,
-            wrong_terminate_reward=wrong_terminate_reward, collision_reward=collision_reward,
+            wrong_terminate_reward=wrong_terminate_reward, collision_reward=collision_reward, turn_reward=turn_reward,
         )
         if house_seed is not None and (isinstance(house_seed, bool) or not isinstance(house_seed, (int, np.integer)) or house_seed < 0):
             raise ValueError(f"house_seed must be None or a non-negative int, got {house_seed!r}.")

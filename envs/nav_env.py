@@ -26,6 +26,8 @@ SUCCESS_REWARD = 1.0
 WRONG_TERMINATE_REWARD = -0.1
 COLLISION_REWARD = 0.0
 """Reward of a blocked forward or backward move: none, as in the paper (A2C-VN gave -0.01)."""
+TURN_REWARD = 0.0
+"""Reward of a turn: none, as in the paper (A2C-VN's environment counts every turn as a collision: -0.01)."""
 RENDER_PANEL = 256
 """Height in pixels of each panel of ``render()``."""
 
@@ -54,6 +56,10 @@ def check_wrong_terminate_reward(reward: float) -> float:
 
 def check_collision_reward(reward: float) -> float:
     return check_penalty("collision_reward", reward, "the paper's 0; A2C-VN's -0.01")
+
+
+def check_turn_reward(reward: float) -> float:
+    return check_penalty("turn_reward", reward, "the paper's 0; A2C-VN's -0.01")
 
 
 def check_complexity(complexity: float) -> float:
@@ -124,6 +130,8 @@ class LatticeNavEnv(gym.Env):
         (the paper's -0.1; A2C-VN used 0).
     :param collision_reward: reward of a forward or backward move that a wall blocks, in [-1, 0]
         (the paper's 0; A2C-VN used -0.01).
+    :param turn_reward: reward of every turn left or right, in [-1, 0] (the paper's 0; A2C-VN's
+        environment charged -0.01, its collision penalty, for each turn too).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 8}
@@ -141,6 +149,7 @@ class LatticeNavEnv(gym.Env):
         render_mode: str | None = None,
         wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
         collision_reward: float = COLLISION_REWARD,
+        turn_reward: float = TURN_REWARD,
     ):
         super().__init__()
         if render_mode not in (None, "rgb_array"):
@@ -150,6 +159,7 @@ class LatticeNavEnv(gym.Env):
         self.render_mode = render_mode
         self.wrong_terminate_reward = check_wrong_terminate_reward(wrong_terminate_reward)
         self.collision_reward = check_collision_reward(collision_reward)
+        self.turn_reward = check_turn_reward(turn_reward)
         self.observation_space = navigation_observation_space(self.resolution)
         self.action_space = spaces.Discrete(N_ACTIONS)
         self._distance_cache: dict[int, GoalDistances] = {}
@@ -243,6 +253,8 @@ class LatticeNavEnv(gym.Env):
                 collided = next_state == self.state
                 self.traveled_distance += 0.0 if collided else self.graph.cell_size
                 reward = self.collision_reward if collided else 0.0
+            else:
+                reward = self.turn_reward
             self.state = next_state
             self.trajectory.append(next_state)
         observation = self._observation(_ONE_HOT_ACTIONS[action], reward)

@@ -183,6 +183,21 @@ def test_collision_reward_charges_blocked_moves_only(a2cvn_file):
             DatasetNavEnv(a2cvn_file, augment=False, verbose=0, collision_reward=bad)
 
 
+def test_turn_reward_charges_every_turn_as_a2c_vns_environment_does(a2cvn_file):
+    """A2C-VN's reward (its _move reports every turn as a collision): -0.01 per turn and per blocked
+    move, 0 for a free move and for a wrong terminate, 1 for a success."""
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0, wrong_terminate_reward=0.0, collision_reward=-0.01,
+                        turn_reward=-0.01)
+    start_at(env, (0, 1), 2)  # facing the grid's edge
+    rewards = [env.step(action)[1] for action in (FORWARD, TURN_LEFT, TURN_RIGHT, TURN_LEFT, FORWARD)]
+    assert rewards == [-0.01, -0.01, -0.01, -0.01, 0.0]
+    assert env.step(TERMINATE)[1] == 0.0
+    assert DatasetNavEnv(a2cvn_file, augment=False, verbose=0).turn_reward == 0.0  # the paper's: turns are free
+    for bad in (0.01, float("nan"), "-0.01"):
+        with pytest.raises(ValueError, match="turn_reward must be a number in \\[-1, 0\\] \\(the paper's 0; A2C-VN's -0.01\\)"):
+            DatasetNavEnv(a2cvn_file, augment=False, verbose=0, turn_reward=bad)
+
+
 def test_each_step_shows_one_of_the_images_stored_for_the_state(env):
     cell, heading = (3, 1), 0  # 3 stored images
     assert images_per_slot(*cell, heading) == 3

@@ -108,12 +108,14 @@ def test_blocked_cells_are_really_near_an_obstacle():
     assert clearance(points, layout.obstacles()).min() > AGENT_RADIUS
 
 
-def test_collision_reward_is_passed_to_the_house_world():
-    env = HouseNavEnv(house_seed=5, collision_reward=-0.01)
+def test_collision_and_turn_rewards_are_passed_to_the_house_world():
+    env = HouseNavEnv(house_seed=5, collision_reward=-0.01, turn_reward=-0.02)
     env.reset(seed=0)
     env.state = int(np.flatnonzero(env.graph.transitions[:, FORWARD] == np.arange(env.graph.n_states))[0])
     _, reward, _, _, info = env.step(FORWARD)
     assert info["collided"] and reward == -0.01
+    _, reward, _, _, info = env.step(TURN_LEFT)
+    assert not info["collided"] and reward == -0.02
     env.close()
 
 
