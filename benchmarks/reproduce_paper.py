@@ -57,7 +57,7 @@ from gymnasium.envs.registration import load_env_creator
 from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
-from sb3_aux.aux_tasks import resolve_aux_tasks
+from sb3_aux.aux_tasks import LEGACY_PREFIX, resolve_aux_tasks
 from sb3_aux.common.torch_layers import TARGET_POOLING
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
 from sb3_aux.envs.augmentation import AugmentationConfig
@@ -489,12 +489,16 @@ class MethodSeedsAction(PerMethodAction):
 
 
 def method_overrides(methods: Sequence[str], every_run: Mapping[str, object],
-                     by_method: Mapping[str, Mapping[str, object]]) -> dict[str, dict[str, object]]:
+                     by_method: Mapping[str, Mapping[str, object]], trains: bool = True) -> dict[str, dict[str, object]]:
     """The ``-params`` overrides of each method's runs: ``every_run``'s, then the method's own.
 
+    :param trains: the runs are to be trained: their tasks' weights and options are checked against
+        today's presets (a report of finished runs may read runs of the ``legacy_`` presets)
+
     :raises ValueError: naming the problem, for a method of ``by_method`` not in ``methods``, a key
-        given both for every run and for a method, ``aux_tasks`` (``methods`` choose them), or
-        ``aux_weights`` naming a task the method does not have.
+        given both for every run and for a method, ``aux_tasks`` other than the method's ``legacy_``
+        preset (``methods`` choose them), or ``aux_weights`` / ``aux_options`` naming a task the
+        method does not have.
     """
     unknown = sorted(set(by_method) - set(methods))
     if unknown:
@@ -508,13 +512,16 @@ def method_overrides(methods: Sequence[str], every_run: Mapping[str, object],
             raise ValueError(f"{twice} are given both by --hyperparams and by --method-hyperparams {method}: "
                              "give each key in one place")
         overrides[method] = {**every_run, **own}
-        if "aux_tasks" in overrides[method]:
-            raise ValueError("aux_tasks would replace the tasks of a method; --methods chooses them, and "
+        tasks = overrides[method].get("aux_tasks", method)
+        if tasks not in (method, f"{LEGACY_PREFIX}{method}"):
+            raise ValueError(f"aux_tasks would replace the tasks of a method; --methods chooses them (aux_tasks:"
+                             f"{LEGACY_PREFIX}{method} gives what RESULTS' sections 1-71 trained as {method}), and "
                              "\"aux_weights:{'depth_prediction': 0.2}\" changes weights of each method's own")
         try:
-            resolve_aux_tasks(method, overrides[method].get("aux_weights"))
+            if trains:
+                resolve_aux_tasks(tasks, overrides[method].get("aux_weights"), overrides[method].get("aux_options"))
         except ValueError as error:
-            raise ValueError(f"aux_weights for --methods {method}: {error}") from None
+            raise ValueError(f"aux_weights or aux_options for --methods {method}: {error}") from None
     return overrides
 
 
@@ -782,7 +789,7 @@ def main() -> None:
         parser.error(f"--method-seeds for {unknown}, which are not among --methods {args.methods}")
     seeds = {method: args.method_seeds.get(method, tuple(args.seeds)) for method in args.methods}
     try:  # before any run trains, not when a later method's run starts
-        overrides = method_overrides(args.methods, args.hyperparams, args.method_hyperparams)
+        overrides = method_overrides(args.methods, args.hyperparams, args.method_hyperparams, trains=not args.report_only)
     except ValueError as error:
         parser.error(str(error))
     taken = sorted({key for own in overrides.values() for key in own} & set(hyperparams))

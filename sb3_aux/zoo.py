@@ -30,7 +30,7 @@ from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 
 import sb3_aux  # noqa: F401  (registers the env ids for rl-zoo3's registry check)
 from sb3_aux.aux_a2c import AuxA2C
-from sb3_aux.aux_tasks import AUX_TASK_PRESETS
+from sb3_aux.aux_tasks import AUX_TASK_PRESETS, METHOD_PRESETS
 from sb3_aux.registration import ENVIRONMENTS
 
 ALGO_NAME = "aux_a2c"
@@ -40,7 +40,7 @@ ZOO_CONFIG_DIR = Path(str(importlib.resources.files("sb3_aux.zoo_configs")))
 """The rl-zoo3 hyperparameter files (``<method>.yml``): the repository's ``zoo_configs/``,
 installed as package data."""
 
-METHODS = tuple(AUX_TASK_PRESETS)
+METHODS = METHOD_PRESETS
 """Methods with a hyperparameter file: the paper's configurations (aux-task presets)."""
 
 TUNED_AUX_TASKS = "ours"

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import copy
+import importlib.util
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -100,6 +102,8 @@ def test_learning_starts_fills_the_replay_before_the_first_update(room_dataset) 
     ({"replay_sequence_length": 60}, "replay_sequence_length=60 needs 61 rows per replay sequence, more than the "
      "replay_buffer_size=60 rows kept per environment; give a replay_buffer_size > 60"),
     ({"learning_rate_decay_frames": 0}, "learning_rate_decay_frames must be > 0 frames, or None for no decay, got 0"),
+    ({"replay_batching": "each"}, "replay_batching must be one of 'shared', 'per_task'"),
+    ({"gradient_share_interval": 0}, "gradient_share_interval must be a whole number >= 1, got 0"),
 ])
 def test_option_values_that_cannot_train_are_refused_by_name(room_dataset, options, message) -> None:  # noqa: F811
     # Left through, these fail deep in the first update, or (the sequence longer than the replay,
@@ -198,6 +202,74 @@ def test_save_load_predict_identical_and_continue_identically(room_dataset, tmp_
         learner.train()
     _assert_same_parameters(model, loaded)
     assert len(loaded.policy.optimizer.state) == len(model.policy.optimizer.state) > 0
+
+
+class _CountingTrunk:
+    """Counts the trunk passes over replay sequences of one learner (its ``_replay_batch`` calls)."""
+
+    def __init__(self, learner: AuxA2C):
+        self.calls = 0
+        replay_batch = learner._replay_batch
+
+        def counted(sequences):
+            self.calls += 1
+            return replay_batch(sequences)
+
+        learner._replay_batch = counted
+
+
+@pytest.mark.parametrize("batching, trunk_passes", [("shared", 2), ("per_task", 4)])
+def test_replay_batching_draws_one_batch_or_one_per_task(room_dataset, batching: str, trunk_passes: int) -> None:  # noqa: F811
+    """Value replay, pixel control and depth prediction read the shared batch (one trunk pass) or a
+    batch each (three); reward prediction always samples its own (one more)."""
+    model = small_learner(room_dataset, "ours_no_att_dyn", replay_batching=batching)
+    model.learn(100)
+    trunk = _CountingTrunk(model)
+    model.train()
+    assert trunk.calls == trunk_passes
+
+
+def test_gradient_shares_are_logged_on_the_shared_first_conv(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "ours", gradient_share_interval=1)
+    model.learn(100)
+    logged = model.logger.name_to_value
+    batch = model._rollout_batch()
+    first_conv = list(model.policy.features_extractor.shared_conv[0].parameters())
+    task = model.aux_tasks["attention_reconstruction"]
+    weighted = model.aux_task_config["attention_reconstruction"]["weight"] * task.loss(batch, model.policy).loss
+    grads = th.autograd.grad(weighted, first_conv)
+    assert all(f"grad_share/{name}" in logged for name in resolve_aux_tasks("ours"))
+    assert logged["grad_norm/a2c"] > 0 and logged["train/grad_norm"] > 0
+    # The logged norm is that of the weighted loss's gradient on the first conv, recomputed here.
+    model.train()
+    expected = float(th.sqrt(sum((grad ** 2).sum() for grad in grads)))
+    assert model.logger.name_to_value["grad_norm/attention_reconstruction"] == pytest.approx(expected, rel=1e-4)
+    shares = model.logger.name_to_value
+    assert shares["grad_share/dynamics"] == pytest.approx(shares["grad_norm/dynamics"] / shares["grad_norm/a2c"])
+
+
+def test_gradient_shares_read_back_from_the_printed_tables(room_dataset, tmp_path, capsys) -> None:  # noqa: F811
+    """benchmarks/gradient_shares.py reads SB3's stdout tables (rl-zoo3's train.log) back."""
+    spec = importlib.util.spec_from_file_location("gradient_shares", Path(__file__).parents[1] / "benchmarks" / "gradient_shares.py")
+    gradient_shares = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gradient_shares)
+    model = small_learner(room_dataset, "ours", gradient_share_interval=1)
+    model.set_logger(configure(None, ["stdout"]))
+    model.learn(100, log_interval=2)  # a table every 2 rollouts of 10 frames
+    (tmp_path / "train.log").write_text(capsys.readouterr().out)
+    tables = gradient_shares.logged_tables(tmp_path / "train.log")
+    assert list(tables.index) == [20, 40, 60, 80, 100]
+    shares = tables["grad_share/attention_reconstruction"]
+    norms = tables["grad_norm/attention_reconstruction"] / tables["grad_norm/a2c"]
+    assert (shares > 0).all() and np.allclose(shares, norms, rtol=1e-2)  # printed to 3 significant digits
+
+
+def test_gradient_shares_leave_training_unchanged(room_dataset) -> None:  # noqa: F811
+    # Each built and trained in turn: building seeds the global generators that acting draws from.
+    measured, plain = (small_learner(room_dataset, "ours", **options).learn(100)
+                       for options in ({"gradient_share_interval": 2}, {}))
+    for (name, a), b in zip(measured.policy.state_dict().items(), plain.policy.state_dict().values()):
+        assert th.equal(a, b), name
 
 
 def test_load_refuses_other_aux_tasks(room_dataset, tmp_path) -> None:  # noqa: F811

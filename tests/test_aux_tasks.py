@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch as th
-from aux_helpers import SMALL_RESOLUTION, room_dataset, small_learner  # noqa: F401  (room_dataset is a fixture)
+from aux_helpers import SMALL_RESOLUTION, room_dataset, room_env_kwargs, small_learner  # noqa: F401  (room_dataset is a fixture)
 
+from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS, AUX_TASK_REGISTRY, DataSource, resolve_aux_tasks
-from sb3_aux.aux_tasks.attention_reconstruction import attention_loss_terms, combine_attended
+from sb3_aux.aux_tasks.attention_reconstruction import AttentionReconstruction, attention_loss_terms, combine_attended
 from sb3_aux.aux_tasks.pixel_control import DuelingDeconvHead, pixel_change_rewards
 from sb3_aux.aux_tasks.reward_prediction import NEGATIVE, POSITIVE, ZERO, reward_classes
 from sb3_aux.aux_tasks.value_replay import ValueReplay
@@ -80,16 +81,64 @@ def test_attention_combination_eq7_on_known_masks() -> None:
     assert th.allclose(combined, th.tensor([[[[5.0, 3.25]], [[5.0, 3.25]]]]))
 
 
-def test_attention_loss_terms_eq8() -> None:
+@pytest.mark.parametrize(
+    "reduction,reconstruction,autoencoder,mask_l1",
+    [
+        # sums over the 3 x 2 x 2 elements of a row: 12 x 0.25; 0 and 12 x 1; 1 and 4 mask locations
+        ("sum", [3.0, 3.0], [0.0, 12.0], [1.0, 4.0]),
+        ("mean", [0.25, 0.25], [0.0, 1.0], [0.25, 1.0]),
+    ],
+)
+def test_attention_loss_terms_eq8(reduction: str, reconstruction, autoencoder, mask_l1) -> None:
     goal = th.zeros(2, 3, 2, 2)
     reconstructed = th.full((2, 3, 2, 2), 0.5)
     autoencoded = th.zeros(2, 3, 2, 2)
     autoencoded[1] = 1.0
     psi_goal = th.tensor([[[[1.0, 0.0], [0.0, 0.0]]], [[[1.0, 1.0], [1.0, 1.0]]]])
-    terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal)
-    assert th.allclose(terms.reconstruction, th.tensor([0.25, 0.25]))
-    assert th.allclose(terms.autoencoder, th.tensor([0.0, 1.0]))
-    assert th.allclose(terms.mask_l1, th.tensor([0.25, 1.0]))
+    terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal, reduction)
+    assert th.allclose(terms.reconstruction, th.tensor(reconstruction))
+    assert th.allclose(terms.autoencoder, th.tensor(autoencoder))
+    assert th.allclose(terms.mask_l1, th.tensor(mask_l1))
+
+
+class _Constant(th.nn.Module):
+    """A stand-in head that outputs ``value`` in the shape it would: (N, channels, side, side)."""
+
+    def __init__(self, value: float, channels: int, side: int):
+        super().__init__()
+        self.value, self.channels, self.side = value, channels, side
+
+    def forward(self, features: th.Tensor) -> th.Tensor:
+        return th.full((len(features), self.channels, self.side, self.side), self.value)
+
+
+@pytest.mark.parametrize("reduction", ["sum", "mean"])
+def test_attention_task_loss_on_a_hand_computed_example(trained_learner, reduction: str) -> None:
+    """Decoder outputs 0.5 everywhere, masks 0.25, goal a pixel checkerboard of black and white:
+    against the goal itself (the paper's sums) each pixel is off by 0.5; pooled 4x4 it is grey,
+    so the per-element means see no error at all."""
+    context = trained_learner.aux_tasks["attention_reconstruction"].context
+    task = AttentionReconstruction(context, lambda_m=0.5, reduction=reduction)
+    side = SMALL_RESOLUTION
+    assert task.size == side // 4  # decoded at the goal pooled 4x4 by default
+    mask_side = context.feature_shapes.image_conv[1]
+    task.decoder = _Constant(0.5, 3, task.size)
+    task.mask_generator = _Constant(0.25, 1, mask_side)
+    batch = trained_learner._rollout_batch()
+    rows, columns = np.indices((side, side))
+    batch.observations["goal"][:] = th.as_tensor(255 * ((rows + columns) % 2), dtype=th.uint8)
+    loss = task.loss(batch, trained_learner.policy).loss
+    if reduction == "sum":
+        expected = 2 * 0.25 * (3 * side * side) + 0.5 * 0.25 * (mask_side * mask_side)
+    else:
+        expected = 2 * 0.0 + 0.5 * 0.25
+    assert loss.item() == pytest.approx(expected, rel=1e-6)
+
+
+def test_attention_reduction_is_checked(trained_learner) -> None:
+    context = trained_learner.aux_tasks["attention_reconstruction"].context
+    with pytest.raises(ValueError, match="reduction must be one of 'sum', 'mean'"):
+        AttentionReconstruction(context, reduction="l2")
 
 
 def test_reward_classes() -> None:
@@ -99,8 +148,9 @@ def test_reward_classes() -> None:
 
 @pytest.fixture(scope="module")
 def trained_learner(room_dataset):  # noqa: F811
-    """An "ours" learner after a few updates: replay filled, every head built."""
-    learner = small_learner(room_dataset, "ours")
+    """An "ours" learner with A2C-VN's reconstruction too, after a few updates: replay filled,
+    every built-in head built."""
+    learner = small_learner(room_dataset, {**resolve_aux_tasks("ours"), "reconstruction": {"weight": 0.1}})
     learner.learn(200)
     return learner
 
@@ -136,10 +186,11 @@ def test_gradient_reaches_shared_first_conv(trained_learner, name: str) -> None:
 
 
 @pytest.mark.parametrize("resolution", [SMALL_RESOLUTION, 128])
-def test_reconstructed_images_are_the_observation_pooled_4x4(room_dataset, resolution: int) -> None:  # noqa: F811
-    """21x21 at 84 px, and scaled with any other image size: a fixed 21 fails from 128 px on,
-    where the first conv's 31x31 map is larger than the target."""
-    learner = small_learner(room_dataset, "ours", resolution=resolution)
+def test_reconstructed_images_scale_with_the_observation(room_dataset, resolution: int) -> None:  # noqa: F811
+    """Pooled 4x4: 21x21 at 84 px, and scaled with any other image size (a fixed 21 fails from 128 px
+    on, where the first conv's 31x31 map is larger than the target)."""
+    aux_tasks = {**resolve_aux_tasks("ours"), "reconstruction": {"weight": 0.1}}
+    learner = small_learner(room_dataset, aux_tasks, resolution=resolution)
     learner.learn(20)
     batch = learner._rollout_batch()
     conv = batch.features.conv
@@ -155,6 +206,9 @@ def test_reconstructed_images_are_the_observation_pooled_4x4(room_dataset, resol
         ({"attention_reconstruction": {"size": 21}},
          "aux task 'attention_reconstruction': size=21 is below the 31x31 conv map the target is decoded from; "
          "give a size >= 31, or leave size out for the image pooled 4x4 (32x32)"),
+        ({"reconstruction": {"size": 10}},
+         "aux task 'reconstruction': size=10 is below the 14x14 conv map the target is decoded from; "
+         "give a size >= 14, or leave size out for the image pooled 4x4 (32x32)"),
         ({"reward_prediction": {"rewarding_fraction": 1.5}},
          "aux task 'reward_prediction': rewarding_fraction must be a number in [0, 1], got 1.5"),
         ({"reward_prediction": {"n_frames": 0}}, "aux task 'reward_prediction': n_frames must be a whole number >= 1, got 0"),
@@ -203,35 +257,79 @@ def test_value_replay_bootstrap_masked_after_episode_end(trained_learner) -> Non
 def test_reward_prediction_batch_is_balanced(trained_learner) -> None:
     task = trained_learner.aux_tasks["reward_prediction"]
     replay = trained_learner.replay_buffer
-    saved_rewards = replay.rewards.copy()
+    saved_rewards = replay.env_rewards.copy()
     try:
         # One rewarding row in 50: uniform sampling would give ~2% rewarding windows.
-        replay.rewards[:] = 0.0
-        replay.rewards[::50] = 1.0
+        replay.env_rewards[:] = 0.0
+        replay.env_rewards[::50] = 1.0
         labels = []
         for _ in range(20):
             sequences = task.sample(replay, 16)
             assert np.all(sequences.episode_starts[:, 1:] == 0)  # the frames lie in one episode
-            labels.append(reward_classes(th.as_tensor(sequences.rewards[:, -1])))
+            labels.append(reward_classes(th.as_tensor(sequences.env_rewards[:, -1])))
         labels = th.cat(labels)
         assert (labels == POSITIVE).float().mean() == pytest.approx(0.5, abs=0.01)
-        replay.rewards[:] = 0.0
-        assert np.all(task.sample(replay, 16).rewards == 0)  # no rewarding window: all zero
+        replay.env_rewards[:] = 0.0
+        assert np.all(task.sample(replay, 16).env_rewards == 0)  # no rewarding window: all zero
     finally:
-        replay.rewards[:] = saved_rewards
+        replay.env_rewards[:] = saved_rewards
+
+
+def _time_limited_learner(dataset, **kwargs) -> AuxA2C:
+    """An "ours" learner whose episodes a 4-step time limit cuts, after a few rollouts; the
+    environment pays 1 for a success, 0 for anything else."""
+    env_kwargs = {**room_env_kwargs(dataset), "max_episode_steps": 4, "wrong_terminate_reward": 0.0}
+    learner = AuxA2C("NavPolicy", "VisNav-Real-v0", n_envs=2, env_kwargs=env_kwargs,
+                     seed=0, device="cpu", n_steps=8, replay_buffer_size=100, replay_batch_size=2,
+                     replay_sequence_length=4, **kwargs)
+    return learner.learn(160)
+
+
+def test_reward_prediction_classifies_what_the_environment_paid_not_the_timeout_bootstrap(room_dataset) -> None:  # noqa: F811
+    """sb3-contrib credits a step cut by the time limit with gamma * V, which the environment (no
+    terminate, no penalties) never paid: reward prediction must classify 0 there."""
+    learner = _time_limited_learner(room_dataset)
+    replay = learner.replay_buffer
+    credited_only = (replay.rewards != 0) & (replay.env_rewards == 0)
+    rows, envs = np.nonzero(credited_only)
+    assert len(rows) > 0  # timeouts happened and were bootstrapped
+    followed = rows != (replay.pos - 1) % replay.capacity  # the newest rows have no next row yet
+    assert np.all(replay.episode_starts[(rows[followed] + 1) % replay.capacity, envs[followed]] == 1)  # episodes' last steps
+    task = learner.aux_tasks["reward_prediction"]
+    assert set(np.unique(task.sample(replay, 32).env_rewards[:, -1])) <= {0.0, 1.0}
+    # A window ending on a cut step: its target is class 0 whatever the credited reward.
+    timeout_row = (rows[0] - replay._physical(np.array([0]))[0]) % replay.capacity  # logical position
+    sequences = replay.gather(envs[:1], np.array([timeout_row - 2]), 3)
+    assert sequences.rewards[0, -1] != 0 and sequences.env_rewards[0, -1] == 0
+    batch = learner._replay_batch(sequences)
+    logits = task.classifier(batch.sequences(batch.features.conv.joint_conv).flatten(start_dim=1))
+    expected = th.nn.functional.cross_entropy(logits, th.tensor([ZERO]))
+    assert task.loss(batch, learner.policy).loss.item() == pytest.approx(expected.item())
+
+
+def test_legacy_reward_prediction_classifies_the_stored_rewards(room_dataset) -> None:  # noqa: F811
+    learner = _time_limited_learner(room_dataset, aux_tasks="legacy_ours")
+    task = learner.aux_tasks["reward_prediction"]
+    classified = task.sample(learner.replay_buffer, 32).rewards[:, -1]
+    assert task.bootstrapped and not set(np.unique(classified)) <= {0.0, 1.0}  # bootstrapped timeouts among them
 
 
 def test_presets_build_exactly_the_papers_tasks() -> None:
     unreal = {"pixel_control", "reward_prediction", "value_replay"}
-    a2c_vn = unreal | {"depth_prediction", "reconstruction"}
-    ours = a2c_vn | {"dynamics", "attention_reconstruction"}
+    ours = unreal | {"depth_prediction", "dynamics", "attention_reconstruction"}  # the paper's section 4 list
+    legacy_a2c_vn = unreal | {"depth_prediction", "reconstruction"}
     expected = {
         "paac": set(),
         "unreal": unreal,
-        "a2c_vn": a2c_vn,
+        "a2c_vn": unreal | {"reconstruction"},  # its depth is predicted by the reconstruction head
         "ours": ours,
         "ours_no_att": ours - {"attention_reconstruction"},
         "ours_no_att_dyn": ours - {"attention_reconstruction", "dynamics"},
+        "legacy_unreal": unreal,
+        "legacy_a2c_vn": legacy_a2c_vn,
+        "legacy_ours": legacy_a2c_vn | {"dynamics", "attention_reconstruction"},
+        "legacy_ours_no_att": legacy_a2c_vn | {"dynamics"},
+        "legacy_ours_no_att_dyn": legacy_a2c_vn,
     }
     assert {name: set(resolve_aux_tasks(name)) for name in AUX_TASK_PRESETS} == expected
     table1 = {
@@ -239,11 +337,54 @@ def test_presets_build_exactly_the_papers_tasks() -> None:
         "pixel_control": 0.8,
         "reward_prediction": 1.0,
         "depth_prediction": 0.02,
-        "reconstruction": 0.01,
-        "attention_reconstruction": 0.01,
+        "attention_reconstruction": 0.01,  # Table 1's "image reconstruction"
         "dynamics": 1.0,  # its forward and inverse terms carry Table 1's 0.5 each
     }
     assert {name: options["weight"] for name, options in resolve_aux_tasks("ours").items()} == table1
+
+
+def test_a2c_vn_preset_is_its_code(room_dataset) -> None:  # noqa: F811
+    a2c_vn = resolve_aux_tasks("a2c_vn")
+    assert a2c_vn["pixel_control"] == {"weight": 0.05, "cell_size": 2, "crop": 0}
+    assert a2c_vn["reconstruction"] == {"weight": 0.1, "size": 42}
+    assert a2c_vn["reward_prediction"] == {"weight": 1.0, "hidden_dim": None}  # Linear(3 x 2592 -> 3)
+    assert a2c_vn["value_replay"] == {"weight": 1.0}
+    learner = small_learner(room_dataset, "a2c_vn").learn(100)
+    assert isinstance(learner.aux_tasks["reward_prediction"].classifier, th.nn.Linear)
+    pixel_control = learner.aux_tasks["pixel_control"]
+    assert pixel_control.head(th.zeros(1, 512)).shape == (1, 5, SMALL_RESOLUTION // 2, SMALL_RESOLUTION // 2)
+    assert {"aux/pixel_control", "aux/reconstruction/depth"} <= set(learner.logger.name_to_value)
+
+
+def test_legacy_presets_keep_what_results_sections_1_to_71_trained() -> None:
+    assert resolve_aux_tasks("legacy_ours")["attention_reconstruction"] == {"weight": 0.01, "reduction": "mean"}
+    for name in ("legacy_unreal", "legacy_a2c_vn", "legacy_ours", "legacy_ours_no_att", "legacy_ours_no_att_dyn"):
+        assert resolve_aux_tasks(name)["reward_prediction"]["targets"] == "stored"
+    assert resolve_aux_tasks("legacy_a2c_vn")["reconstruction"] == {"weight": 0.1}
+    assert resolve_aux_tasks("legacy_ours")["reconstruction"] == {"weight": 0.01}
+
+
+def test_aux_options_change_only_the_named_options() -> None:
+    ours = resolve_aux_tasks("ours")
+    changed = resolve_aux_tasks("ours", {"dynamics": 0.5},
+                                {"attention_reconstruction": {"reduction": "mean", "size": 21}, "dynamics": {"hidden_dim": 64}})
+    assert changed == {**ours, "attention_reconstruction": {"weight": 0.01, "reduction": "mean", "size": 21},
+                       "dynamics": {"weight": 0.5, "hidden_dim": 64}}
+
+
+@pytest.mark.parametrize(
+    "aux_options,message",
+    [
+        ({"reconstruction": {"size": 42}}, "aux_options names ['reconstruction'], which aux_tasks='ours' lacks"),
+        ({"dynamics": {"hiden_dim": 64}}, "aux task 'dynamics' got unknown option(s) ['hiden_dim']"),
+        ({"dynamics": 64}, "aux_options must be a dict {task_name: {option: value}}"),
+        ({"reward_prediction": {"targets": "bootstrapped"}}, "targets must be one of 'environment', 'stored'"),
+    ],
+)
+def test_bad_aux_options_fail_naming_the_problem(room_dataset, aux_options, message: str) -> None:  # noqa: F811
+    with pytest.raises(ValueError) as error:
+        small_learner(room_dataset, "ours", aux_options=aux_options)
+    assert message in str(error.value)
 
 
 def test_aux_weights_change_only_the_named_weights() -> None:

@@ -700,6 +700,19 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
     assert reproduce_paper.hyperparameter_label(overrides["a2c_vn"]) == "-ent_coef0.01-aux_weights_reconstruction1"
 
 
+def test_a_method_takes_its_legacy_preset_and_task_options_in_its_label():
+    reproduce_paper = benchmark_script()
+    own = {"ours": {"aux_tasks": "legacy_ours"},
+           "ours_no_att": {"aux_options": {"depth_prediction": {"hidden_channels": 8}}}}
+    overrides = reproduce_paper.method_overrides(("ours", "ours_no_att"), {}, own)
+    assert reproduce_paper.hyperparameter_label(overrides["ours"]) == "-aux_taskslegacy_ours"
+    assert reproduce_paper.hyperparameter_label(overrides["ours_no_att"]) == "-aux_options_depth_prediction_hidden_channels8"
+    with pytest.raises(ValueError, match="aux_tasks:legacy_ours_no_att gives what RESULTS' sections 1-71 trained"):
+        reproduce_paper.method_overrides(("ours_no_att",), {}, {"ours_no_att": {"aux_tasks": "legacy_ours"}})
+    with pytest.raises(ValueError, match="aux_options names \\['attention_reconstruction'\\]"):
+        reproduce_paper.method_overrides(("ours_no_att",), {"aux_options": {"attention_reconstruction": {"size": 21}}}, {})
+
+
 @pytest.mark.parametrize(
     "argv,messages",
     [
@@ -710,9 +723,9 @@ def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
         (["--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"], ["aux_tasks would replace the tasks"]),
         # Checked for every method before the first run trains.
         (["--methods", "ours", "paac", "--hyperparams", "aux_weights:{'depth_prediction': 0.2}"],
-         ["aux_weights for --methods paac: aux_weights names ['depth_prediction']"]),
+         ["aux_weights or aux_options for --methods paac: aux_weights names ['depth_prediction']"]),
         (["--methods", "a2c_vn", "--method-hyperparams", "a2c_vn", "aux_weights:{'attention_reconstruction': 0.1}"],
-         ["aux_weights for --methods a2c_vn: aux_weights names ['attention_reconstruction']"]),
+         ["aux_weights or aux_options for --methods a2c_vn: aux_weights names ['attention_reconstruction']"]),
         (["--hyperparams", "ent_coef:abc"], ["--hyperparams takes KEY:VALUE pairs", "ent_coef:abc"]),
         (["--method-hyperparams", "ours", "ent_coef:abc"], ["--method-hyperparams takes KEY:VALUE pairs"]),
         (["--method-hyperparams", "ourz", "ent_coef:0.01"], ["--method-hyperparams takes a method", "ourz"]),

@@ -75,7 +75,8 @@ def test_every_entry_builds_its_model_through_rl_zoo3(method, env_id, room_datas
     assert (model.n_steps, model.gamma, model.ent_coef, model.vf_coef) == (20, 0.99, 0.001, 0.5)
     assert model.lr_schedule(1.0) == pytest.approx(7e-4)
     curricula = [callback for callback in manager.callbacks if isinstance(callback, CurriculumCallback)]
-    assert [(c.start, c.end) for c in curricula] == ([(0.3, 1.0)] if env_id == "VisNav-Real-v0" else [])
+    ramps = [(c.start, c.end, c.ramp_start_frames, c.ramp_end_frames) for c in curricula]
+    assert ramps == ([(0.3, 1.0, 500_000, 4_500_000)] if env_id == "VisNav-Real-v0" else [])  # A2C-VN's timing
     model.env.close()
 
 

@@ -1,6 +1,8 @@
-# rl-zoo3 hyperparameters of A2C-VN: UNREAL's tasks + depth prediction + autoencoder reconstruction (A2C-VN's weight 0.1).
-# Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames,
-# RMSprop alpha 0.99 / eps 1e-5 are AuxA2C's defaults); task weights: the `a2c_vn` preset.
+# rl-zoo3 hyperparameters of A2C-VN as its code has it (docs/FIDELITY.md): the `a2c_vn` preset's tasks
+# (pixel control 0.05 on 2-pixel cells, reward prediction, value replay, one reconstruction head for
+# RGB, goal RGB and depth at 42x42, weight 0.1), a replay batch of 16 sequences per task, and no update
+# before the replay is full (2000 rows x 16 envs). The rest is PAPER.md Table 1, under which the paper
+# compares every method (A2C-VN's own gamma on the real robot is 0.9, its learning rate 5e-4 over 6e7).
 #   sb3-aux train --method a2c_vn --env VisNav-Real-v0 -f logs
 # Sim-to-real fine-tuning (paper Table 4): train on VisNav-House-v0, then
 #   sb3-aux train --method a2c_vn --env VisNav-Real-v0 -i logs/aux_a2c/VisNav-House-v0_1/VisNav-House-v0.zip
@@ -18,6 +20,9 @@ VisNav-House-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
+  replay_batch_size: 16
+  replay_batching: per_task
+  learning_starts: 32000
 
 VisNav-Real-v0:
   n_timesteps: !!float 1e7
@@ -32,8 +37,14 @@ VisNav-Real-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
-  # The paper's curriculum: complexity 0.3 rising to 1.0 over the run.
+  replay_batch_size: 16
+  replay_batching: per_task
+  learning_starts: 32000
+  # The paper's curriculum, complexity 0.3 rising to 1.0, on A2C-VN's timing: held until 0.5M frames,
+  # full difficulty from 4.5M (docs/FIDELITY.md).
   callback:
     - sb3_aux.common.callbacks.CurriculumCallback:
         start: 0.3
         end: 1.0
+        ramp_start_frames: 500000
+        ramp_end_frames: 4500000

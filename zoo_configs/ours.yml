@@ -1,4 +1,5 @@
-# rl-zoo3 hyperparameters of Ours: A2C-VN's tasks + LSTM dynamics + attention-based reconstruction.
+# rl-zoo3 hyperparameters of Ours: the paper's task list (section 4): LSTM dynamics, attention-based
+# reconstruction, pixel control, depth prediction, reward prediction, value replay.
 # Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames,
 # RMSprop alpha 0.99 / eps 1e-5 are AuxA2C's defaults); task weights: the `ours` preset.
 #   sb3-aux train --method ours --env VisNav-Real-v0 -f logs
@@ -32,8 +33,11 @@ VisNav-Real-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
-  # The paper's curriculum: complexity 0.3 rising to 1.0 over the run.
+  # The paper's curriculum, complexity 0.3 rising to 1.0, on A2C-VN's timing: held until 0.5M frames,
+  # full difficulty from 4.5M (docs/FIDELITY.md).
   callback:
     - sb3_aux.common.callbacks.CurriculumCallback:
         start: 0.3
         end: 1.0
+        ramp_start_frames: 500000
+        ramp_end_frames: 4500000

@@ -1,4 +1,4 @@
-# rl-zoo3 hyperparameters of Ours w/o Att and Dyn: A2C-VN's tasks with Table 1's reconstruction weight 0.01.
+# rl-zoo3 hyperparameters of Ours w/o Att and Dyn: Ours without the attention reconstruction and the dynamics (pixel control, depth prediction, reward prediction, value replay).
 # Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames,
 # RMSprop alpha 0.99 / eps 1e-5 are AuxA2C's defaults); task weights: the `ours_no_att_dyn` preset.
 #   sb3-aux train --method ours_no_att_dyn --env VisNav-Real-v0 -f logs
@@ -32,8 +32,11 @@ VisNav-Real-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
-  # The paper's curriculum: complexity 0.3 rising to 1.0 over the run.
+  # The paper's curriculum, complexity 0.3 rising to 1.0, on A2C-VN's timing: held until 0.5M frames,
+  # full difficulty from 4.5M (docs/FIDELITY.md).
   callback:
     - sb3_aux.common.callbacks.CurriculumCallback:
         start: 0.3
         end: 1.0
+        ramp_start_frames: 500000
+        ramp_end_frames: 4500000

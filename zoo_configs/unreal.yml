@@ -32,8 +32,11 @@ VisNav-Real-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
-  # The paper's curriculum: complexity 0.3 rising to 1.0 over the run.
+  # The paper's curriculum, complexity 0.3 rising to 1.0, on A2C-VN's timing: held until 0.5M frames,
+  # full difficulty from 4.5M (docs/FIDELITY.md).
   callback:
     - sb3_aux.common.callbacks.CurriculumCallback:
         start: 0.3
         end: 1.0
+        ramp_start_frames: 500000
+        ramp_end_frames: 4500000

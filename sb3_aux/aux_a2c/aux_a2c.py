@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import pathlib
+import warnings
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -18,7 +19,8 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import explained_variance, update_learning_rate
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
 from sb3_aux.aux_a2c.policies import NavPolicy
 from sb3_aux.aux_tasks.base import (
@@ -55,6 +57,34 @@ def paper_training_frames(env: VecEnv) -> int:
     return PAPER_TRAINING_FRAMES[env_id]
 
 
+REPLAY_BATCHING = ("shared", "per_task")
+"""How replay tasks that do not sample for themselves get their sequences: one batch (one trunk
+pass) for all of them, or a batch each (A2C-VN)."""
+
+
+class EnvRewardRecorder(VecEnvWrapper):
+    """Keeps the rewards the environments return during one rollout, before sb3-contrib adds its
+    time-limit bootstrap to them in place.
+
+    :param venv: the environments a rollout steps
+    :param n_steps: steps of the rollout
+    """
+
+    def __init__(self, venv: VecEnv, n_steps: int):
+        super().__init__(venv)
+        self.rewards = np.zeros((n_steps, venv.num_envs), dtype=np.float32)
+        self._step = 0
+
+    def reset(self) -> VecEnvObs:
+        return self.venv.reset()
+
+    def step_wait(self) -> VecEnvStepReturn:
+        observations, rewards, dones, infos = self.venv.step_wait()
+        self.rewards[self._step] = rewards
+        self._step += 1
+        return observations, rewards, dones, infos
+
+
 def _check_options(
     n_steps: int,
     learning_rate_decay_frames: float | None,
@@ -63,6 +93,8 @@ def _check_options(
     replay_sequence_length: int,
     replay_depth_pooling: int,
     learning_starts: int,
+    replay_batching: str,
+    gradient_share_interval: int | None,
 ) -> None:
     """Refuse option values that would fail deep inside training, or train something else
     without a word (a negative decay frame count raises the learning rate; a replay sequence
@@ -87,6 +119,11 @@ def _check_options(
             f"learning_rate_decay_frames must be > 0 frames, or None for no decay, got {learning_rate_decay_frames!r}"
         )
     check_number("learning_starts", learning_starts, 0)
+    if replay_batching not in REPLAY_BATCHING:
+        raise ValueError(f"replay_batching must be one of {', '.join(map(repr, REPLAY_BATCHING))} (one replay batch "
+                         f"for all replay tasks, or one each), got {replay_batching!r}")
+    if gradient_share_interval is not None:
+        check_count("gradient_share_interval", gradient_share_interval)
 
 
 class AuxA2C(A2C):
@@ -115,13 +152,21 @@ class AuxA2C(A2C):
         ``ours_no_att_dyn``) or ``{task_name: {"weight": w, **options}}``
     :param aux_weights: ``{task_name: w}`` replacing some weights of ``aux_tasks``, e.g. a preset
         with one weight changed: ``aux_tasks="ours", aux_weights={"depth_prediction": 0.2}``
+    :param aux_options: ``{task_name: {option: value}}`` replacing some options of ``aux_tasks``, e.g.
+        ``{"attention_reconstruction": {"reduction": "mean"}}``
     :param replay_buffer_size: replay rows kept per environment
-    :param replay_batch_size: replay sequences per update (shared batch, and own-sampled batches)
+    :param replay_batch_size: replay sequences per batch (the shared batch, each own-sampled batch)
+    :param replay_batching: ``"shared"``: the replay tasks without their own sampling share one
+        batch and its trunk pass; ``"per_task"``: each draws its own (A2C-VN; more trunk passes)
     :param replay_sequence_length: steps L >= 2 of a shared replay sequence (it holds L + 1 rows)
     :param replay_depth_pooling: average-pooling factor of the depth kept in the replay
     :param learning_starts: frames collected before the first update (SB3's name for it): the
-        initial policy fills the replay first. A2C-VN waits for a full replay, 2000 x 16 = 32,000
-        frames; 0 (the default) updates from the first rollout
+        initial policy fills the replay first (the replay warm-up). A2C-VN waits for a full replay,
+        2000 x 16 = 32,000 frames; 0 (the default) updates from the first rollout
+    :param gradient_share_interval: every this many updates, log the gradient norm each weighted
+        loss puts on the shared first conv (the one layer every task reaches) as ``grad_norm/<loss>``,
+        and each auxiliary task's as a share of the actor-critic loss's, ``grad_share/<task>``
+        (one extra backward pass per loss); None: not measured
     :param n_envs: environments built for a string ``env`` (16 when None, the paper's)
     :param env_kwargs: keyword arguments of the environment, for a string ``env``
     :param vec_env_cls: VecEnv class for a string ``env`` (DummyVecEnv when None)
@@ -145,11 +190,14 @@ class AuxA2C(A2C):
         rms_prop_eps: float = 1e-5,
         aux_tasks: str | dict[str, dict[str, Any]] | None = "ours",
         aux_weights: dict[str, float] | None = None,
+        aux_options: dict[str, dict[str, Any]] | None = None,
         replay_buffer_size: int = 2000,
         replay_batch_size: int = 8,
+        replay_batching: str = "shared",
         replay_sequence_length: int = 20,
         replay_depth_pooling: int = 4,
         learning_starts: int = 0,
+        gradient_share_interval: int | None = None,
         n_envs: int | None = None,
         env_kwargs: dict[str, Any] | None = None,
         vec_env_cls: type[VecEnv] | None = None,
@@ -162,7 +210,8 @@ class AuxA2C(A2C):
         _init_setup_model: bool = True,
     ):
         _check_options(n_steps, learning_rate_decay_frames, replay_buffer_size, replay_batch_size,
-                       replay_sequence_length, replay_depth_pooling, learning_starts)
+                       replay_sequence_length, replay_depth_pooling, learning_starts, replay_batching,
+                       gradient_share_interval)
         if isinstance(env, str):
             n_envs = DEFAULT_N_ENVS if n_envs is None else n_envs
             check_count("n_envs", n_envs)
@@ -196,9 +245,11 @@ class AuxA2C(A2C):
             _init_setup_model=False,
         )
         self.learning_rate_decay_frames = learning_rate_decay_frames
-        self.aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights)
+        self.aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights, aux_options)
         self.replay_buffer_size = replay_buffer_size
         self.replay_batch_size = replay_batch_size
+        self.replay_batching = replay_batching
+        self.gradient_share_interval = gradient_share_interval
         self.replay_sequence_length = replay_sequence_length
         self.replay_depth_pooling = replay_depth_pooling
         self.learning_starts = learning_starts
@@ -264,16 +315,16 @@ class AuxA2C(A2C):
         """sb3-contrib's recurrent collection (per-step LSTM states, timeout bootstrap), then a
         copy of the rollout into the replay, before ``train`` flattens the buffer in place.
 
-        Rewards of time-limit steps carry sb3-contrib's bootstrap ``gamma * V(terminal obs)``,
-        in the replay too; value replay wants exactly that, reward prediction sees the odd
-        non-zero reward at a timeout.
+        Rewards of time-limit steps carry sb3-contrib's bootstrap ``gamma * V(terminal obs)``; the
+        replay keeps them (value replay wants exactly that) and, beside them, the rewards the
+        environments paid (reward prediction classifies those).
         """
-        if not RecurrentPPO.collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps):  # type: ignore[arg-type]
+        recorder = EnvRewardRecorder(env, n_rollout_steps)
+        if not RecurrentPPO.collect_rollouts(self, recorder, callback, rollout_buffer, n_rollout_steps):  # type: ignore[arg-type]
             return False
         if self.replay_buffer is not None:
-            self.replay_buffer.add_rollout(
-                rollout_buffer.observations, rollout_buffer.actions, rollout_buffer.rewards, rollout_buffer.episode_starts
-            )
+            self.replay_buffer.add_rollout(rollout_buffer.observations, rollout_buffer.actions, rollout_buffer.rewards,
+                                           rollout_buffer.episode_starts, recorder.rewards)
         return True
 
     def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
@@ -306,6 +357,7 @@ class AuxA2C(A2C):
             features=features,
             actions=by_env(buffer.actions).long().flatten(),
             rewards=None,
+            env_rewards=None,
             episode_starts=episode_starts,
             n_seq=self.n_envs,
             seq_len=self.n_steps,
@@ -326,18 +378,26 @@ class AuxA2C(A2C):
             features=features,
             actions=th.as_tensor(sequences.actions, device=self.device).flatten(),
             rewards=th.as_tensor(sequences.rewards, device=self.device).flatten(),
+            env_rewards=th.as_tensor(sequences.env_rewards, device=self.device).flatten(),
             episode_starts=episode_starts.flatten(),
             n_seq=n_seq,
             seq_len=seq_len,
         )
 
-    def _aux_loss(self, rollout_batch: AuxBatch) -> th.Tensor:
-        """Weighted sum of every task's loss on its batch; logs ``aux/<name>`` (and the task's extras as
-        ``aux/<name>/<key>``) and ``aux/total``.
+    def _sequence_batch(self) -> AuxBatch | None:
+        """``replay_batch_size`` replay sequences of ``replay_sequence_length + 1`` rows and their
+        trunk pass, or None while the replay holds too few."""
+        length = self.replay_sequence_length
+        sequences = self.replay_buffer.sample(self.replay_batch_size, length + 1, length)
+        return None if sequences is None else self._replay_batch(sequences)
+
+    def _aux_losses(self, rollout_batch: AuxBatch) -> dict[str, th.Tensor]:
+        """Every task's weighted loss on its batch, by task name; logs ``aux/<name>`` (unweighted, and
+        the task's extras as ``aux/<name>/<key>``) and ``aux/total``.
 
         Replay tasks are skipped while the replay holds too few sequences for them.
         """
-        total = th.zeros((), device=self.device)
+        losses: dict[str, th.Tensor] = {}
         shared_replay: AuxBatch | None = None
         for name, task in self.aux_tasks.items():
             if task.data_source is DataSource.ROLLOUT:
@@ -345,11 +405,11 @@ class AuxA2C(A2C):
             elif task.own_sampling:
                 sequences = task.sample(self.replay_buffer, self.replay_batch_size)
                 batch = None if sequences is None else self._replay_batch(sequences)
+            elif self.replay_batching == "per_task":
+                batch = self._sequence_batch()
             else:
                 if shared_replay is None:
-                    length = self.replay_sequence_length
-                    sequences = self.replay_buffer.sample(self.replay_batch_size, length + 1, length)
-                    shared_replay = None if sequences is None else self._replay_batch(sequences)
+                    shared_replay = self._sequence_batch()
                 batch = shared_replay
             if batch is None:
                 continue
@@ -357,9 +417,25 @@ class AuxA2C(A2C):
             self.logger.record(f"aux/{name}", result.loss.item())
             for key, value in result.logs.items():
                 self.logger.record(f"aux/{name}/{key}", value)
-            total = total + self.aux_task_config[name]["weight"] * result.loss
-        self.logger.record("aux/total", total.item())
-        return total
+            losses[name] = self.aux_task_config[name]["weight"] * result.loss
+        self.logger.record("aux/total", sum(loss.item() for loss in losses.values()))
+        return losses
+
+    def _record_gradient_shares(self, a2c_loss: th.Tensor, aux_losses: dict[str, th.Tensor]) -> None:
+        """Log each weighted loss's gradient norm on the shared first conv, and each aux task's as a
+        share of the actor-critic loss's (before clipping; the graph is kept for the real backward)."""
+        first_conv = list(self.policy.features_extractor.shared_conv[0].parameters())
+
+        def norm(loss: th.Tensor) -> float:
+            grads = th.autograd.grad(loss, first_conv, retain_graph=True, allow_unused=True)
+            return float(th.sqrt(sum((grad ** 2).sum() for grad in grads if grad is not None)))
+
+        a2c_norm = norm(a2c_loss)
+        self.logger.record("grad_norm/a2c", a2c_norm)
+        for name, loss in aux_losses.items():
+            task_norm = norm(loss)
+            self.logger.record(f"grad_norm/{name}", task_norm)
+            self.logger.record(f"grad_share/{name}", task_norm / a2c_norm if a2c_norm > 0 else float("inf"))
 
     def train(self) -> None:
         """One gradient step over the rollout (as sequences) and the aux tasks' batches; none
@@ -377,12 +453,15 @@ class AuxA2C(A2C):
         policy_loss = -(advantages * distribution.log_prob(batch.actions)).mean()
         value_loss = ((returns - values.flatten()) ** 2).mean()
         entropy_loss = -distribution.entropy().mean()
-        aux_loss = self._aux_loss(batch)
-        loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss + aux_loss
+        a2c_loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
+        aux_losses = self._aux_losses(batch)
+        loss = a2c_loss + sum(aux_losses.values())
+        if self.gradient_share_interval is not None and self._n_updates % self.gradient_share_interval == 0:
+            self._record_gradient_shares(a2c_loss, aux_losses)
 
         self.policy.optimizer.zero_grad()
         loss.backward()
-        th.nn.utils.clip_grad_norm_(self._trained_parameters(), self.max_grad_norm)
+        grad_norm = th.nn.utils.clip_grad_norm_(self._trained_parameters(), self.max_grad_norm)
         self.policy.optimizer.step()
 
         self._n_updates += 1
@@ -393,6 +472,7 @@ class AuxA2C(A2C):
         self.logger.record("train/policy_loss", policy_loss.item())
         self.logger.record("train/value_loss", value_loss.item())
         self.logger.record("train/loss", loss.item())
+        self.logger.record("train/grad_norm", grad_norm.item())  # before the clip to max_grad_norm
 
     def learn(
         self: SelfAuxA2C,
@@ -433,6 +513,10 @@ class AuxA2C(A2C):
         replay = load_from_pkl(path, self.verbose)
         if not isinstance(replay, SequenceReplayBuffer):
             raise TypeError(f"{path} holds a {type(replay).__name__}, not a SequenceReplayBuffer")
+        if not hasattr(replay, "env_rewards"):  # pickled before the replay kept the environment's rewards
+            warnings.warn(f"{path} holds no environment rewards (saved by an older sb3-aux); reward prediction "
+                          "classifies its stored rewards, timeouts bootstrapped, until new rows replace them")
+            replay.env_rewards = replay.rewards.copy()
         if truncate_last_traj:
             replay.truncate_last_trajectories()
         self.replay_buffer = replay
@@ -448,23 +532,24 @@ class AuxA2C(A2C):
         force_reset: bool = True,
         **kwargs: Any,
     ) -> SelfAuxA2C:
-        """SB3's ``load``; ``aux_tasks=`` and ``aux_weights=`` arguments (rl-zoo3 passes the
-        method's, e.g. for ``-i``) must give the model's own tasks: its heads and optimizer state
-        belong to those tasks and weights.
+        """SB3's ``load``; ``aux_tasks=``, ``aux_weights=`` and ``aux_options=`` arguments (rl-zoo3
+        passes the method's, e.g. for ``-i``) must give the model's own tasks: its heads and optimizer
+        state belong to those tasks and weights.
 
         :raises ValueError: they differ from the tasks the model was trained with
         """
         requested = kwargs.pop("aux_tasks", None)
         requested_weights = kwargs.pop("aux_weights", None)
+        requested_options = kwargs.pop("aux_options", None)
         model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
-        if requested_weights is not None and requested is None:
+        if (requested_weights is not None or requested_options is not None) and requested is None:
             requested = model.aux_task_config
-        if requested is not None and resolve_aux_tasks(requested, requested_weights) != model.aux_task_config:
+        if requested is not None and resolve_aux_tasks(requested, requested_weights, requested_options) != model.aux_task_config:
             raise ValueError(
                 f"{path} was trained with the aux tasks {model.aux_task_config}, but loading asked for "
-                f"aux_tasks={requested!r}, aux_weights={requested_weights!r}. A loaded model keeps its tasks and "
-                "their heads: continue it with the method it was trained with (sb3-aux train --method <that "
-                "method> -i ...), or train the other method from scratch."
+                f"aux_tasks={requested!r}, aux_weights={requested_weights!r}, aux_options={requested_options!r}. A "
+                "loaded model keeps its tasks and their heads: continue it with the method it was trained with "
+                "(sb3-aux train --method <that method> -i ...), or train the other method from scratch."
             )
         return model
 

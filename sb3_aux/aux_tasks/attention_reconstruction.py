@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import torch as th
 from torch import nn
+from torch.nn import functional as F
 
 from sb3_aux.aux_tasks.base import AuxBatch, AuxLoss, AuxTask, AuxTaskContext, DataSource, register_aux_task
 from sb3_aux.common.checks import check_number
@@ -27,25 +28,39 @@ def combine_attended(phi_obs: th.Tensor, phi_goal: th.Tensor, psi_obs: th.Tensor
     return (1.0 - psi_obs) * (1.0 - psi_goal) * phi_obs + psi_goal * phi_goal
 
 
+REDUCTIONS = ("sum", "mean")
+"""How Eq. 8's norms are taken over a row: ``sum`` as written (squared L2 norms over the goal image at
+its own resolution, and an L1 norm over the mask: sums over pixels, channels and locations),
+``mean`` per element of the goal pooled to the decoded side (sb3-aux before docs/FIDELITY.md; at
+84 px and a 21x21 reconstruction about 1/21,168 of the sum)."""
+
+
 class AttentionLossTerms(NamedTuple):
     """The three per-row terms of Eq. 8, each (N,)."""
 
     reconstruction: th.Tensor
-    """mean squared error of the goal reconstructed from Phi."""
+    """squared error of the goal reconstructed from Phi."""
     autoencoder: th.Tensor
-    """mean squared error of the goal reconstructed from phi(s_g) alone."""
+    """squared error of the goal reconstructed from phi(s_g) alone."""
     mask_l1: th.Tensor
-    """mean |psi(s_g)| over locations (lambda_m not applied)."""
+    """|psi(s_g)| over locations (lambda_m not applied)."""
 
 
 def attention_loss_terms(
-    reconstructed: th.Tensor, autoencoded: th.Tensor, goal: th.Tensor, psi_goal: th.Tensor
+    reconstructed: th.Tensor, autoencoded: th.Tensor, goal: th.Tensor, psi_goal: th.Tensor, reduction: str = "sum"
 ) -> AttentionLossTerms:
-    """Eq. 8's terms for N rows; images (N, 3, s, s) in [0, 1], ``psi_goal`` (N, 1, h, w)."""
+    """Eq. 8's terms for N rows; images (N, 3, s, s) in [0, 1], ``psi_goal`` (N, 1, h, w).
+
+    :param reduction: ``"sum"`` (Eq. 8: ``||.||^2`` and ``||.||_1``) or ``"mean"`` over each row's elements
+    """
+    def reduce(values: th.Tensor) -> th.Tensor:
+        per_row = values.flatten(start_dim=1)
+        return per_row.sum(dim=1) if reduction == "sum" else per_row.mean(dim=1)
+
     return AttentionLossTerms(
-        reconstruction=((reconstructed - goal) ** 2).flatten(start_dim=1).mean(dim=1),
-        autoencoder=((autoencoded - goal) ** 2).flatten(start_dim=1).mean(dim=1),
-        mask_l1=psi_goal.abs().flatten(start_dim=1).mean(dim=1),
+        reconstruction=reduce((reconstructed - goal) ** 2),
+        autoencoder=reduce((autoencoded - goal) ** 2),
+        mask_l1=reduce(psi_goal.abs()),
     )
 
 
@@ -54,20 +69,31 @@ class AttentionReconstruction(AuxTask):
     """On the rollout rows: phi = the policy's shared first conv of the observation and of the
     goal; one mask generator (conv + sigmoid) gives psi for each; a decoder maps Eq. 7's Phi,
     and phi(s_g) alone, to the goal image. Loss = Eq. 8 averaged over rows:
-    ``MSE(Phi -> goal) + MSE(phi_g -> goal) + lambda_m * mean|psi_g|``.
+    ``||Phi -> goal||^2 + ||phi_g -> goal||^2 + lambda_m * ||psi_g||_1``.
 
-    :param lambda_m: weight of the mask's L1 penalty (the paper gives no value)
-    :param size: side of the reconstructed goal (the target is the goal area-pooled to it); by
-        default the goal's side pooled 4x4 (21 at 84 px)
+    With ``reduction="sum"`` (the paper's) the norms run over the goal image at its own resolution:
+    a reconstruction decoded at a smaller ``size`` is scaled up to it (nearest neighbour), which
+    costs a fraction of decoding at full size (2.4 s against 0.06 s per 640 images at 84 px on one
+    CPU thread) and trains the decoder on the same sums. With ``"mean"`` each term is the
+    per-element mean against the goal pooled to ``size``.
+
+    :param lambda_m: weight of the mask's L1 penalty (the paper gives no value; ours, docs/FIDELITY.md)
+    :param reduction: ``"sum"`` (the paper's norms) or ``"mean"`` (:data:`REDUCTIONS`)
+    :param size: side of the decoded goal; by default the goal's side pooled 4x4 (21 at 84 px)
     :param hidden_channels: channels of the decoder's intermediate maps
     """
 
     data_source = DataSource.ROLLOUT
 
-    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, size: int | None = None, hidden_channels: int = 8):
+    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, reduction: str = "sum", size: int | None = None,
+                 hidden_channels: int = 8):
         super().__init__(context)
         check_number("lambda_m", lambda_m, 0)
+        if reduction not in REDUCTIONS:
+            raise ValueError(f"reduction must be one of {', '.join(map(repr, REDUCTIONS))} (the paper's sums, or "
+                             f"per-element means), got {reduction!r}")
         self.lambda_m = lambda_m
+        self.reduction = reduction
         goal_shape = context.observation_shapes(self.data_source)["goal"]
         channels, side, _ = context.feature_shapes.image_conv
         self.size = pooled_side(goal_shape, size, side)
@@ -79,9 +105,15 @@ class AttentionReconstruction(AuxTask):
         psi_obs, psi_goal = self.mask_generator(phi_obs), self.mask_generator(phi_goal)
         combined = combine_attended(phi_obs, phi_goal, psi_obs, psi_goal)
         # One decoder pass over both inputs: half the kernel launches, same result.
-        reconstructed, autoencoded = self.decoder(th.cat([combined, phi_goal])).chunk(2)
-        goal = pooled_image(batch.observations["goal"], self.size) / 255.0
-        terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal)
+        decoded = self.decoder(th.cat([combined, phi_goal]))
+        goal = batch.observations["goal"]
+        if self.reduction == "sum":
+            decoded = F.interpolate(decoded, size=goal.shape[-2:], mode="nearest")
+            goal = goal.float() / 255.0
+        else:
+            goal = pooled_image(goal, self.size) / 255.0
+        reconstructed, autoencoded = decoded.chunk(2)
+        terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal, self.reduction)
         mean_terms = AttentionLossTerms(*(term.mean() for term in terms))
         loss = mean_terms.reconstruction + mean_terms.autoencoder + self.lambda_m * mean_terms.mask_l1
         return AuxLoss(loss, {name: value.item() for name, value in mean_terms._asdict().items()})

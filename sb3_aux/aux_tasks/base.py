@@ -68,7 +68,10 @@ class AuxBatch(NamedTuple):
     actions: th.Tensor
     """(n_seq * seq_len,) int64."""
     rewards: th.Tensor | None
-    """(n_seq * seq_len,) reward of each row's action; None for rollout batches."""
+    """(n_seq * seq_len,) reward credited to each row's action (at a time limit, with sb3-contrib's
+    bootstrap ``gamma * V``); None for rollout batches."""
+    env_rewards: th.Tensor | None
+    """(n_seq * seq_len,) reward the environment paid for each row's action; None for rollout batches."""
     episode_starts: th.Tensor
     """(n_seq * seq_len,) float."""
     n_seq: int
@@ -147,24 +150,48 @@ _UNREAL: AuxTaskConfig = {
     "reward_prediction": {"weight": 1.0},
     "value_replay": {"weight": 1.0},
 }
-_TABLE1_A2C_VN_TASKS: AuxTaskConfig = {
-    **_UNREAL,
-    "depth_prediction": {"weight": 0.02},
+_OURS_NO_ATT_DYN: AuxTaskConfig = {**_UNREAL, "depth_prediction": {"weight": 0.02}}
+_OURS_NO_ATT: AuxTaskConfig = {**_OURS_NO_ATT_DYN, "dynamics": {"weight": 1.0}}
+_LEGACY_A2C_VN_TASKS: AuxTaskConfig = {
+    **_OURS_NO_ATT_DYN,
     "reconstruction": {"weight": 0.01},
+    "reward_prediction": {"weight": 1.0, "targets": "stored"},
 }
-_OURS_NO_ATT: AuxTaskConfig = {**_TABLE1_A2C_VN_TASKS, "dynamics": {"weight": 1.0}}
+_LEGACY_OURS_NO_ATT: AuxTaskConfig = {**_LEGACY_A2C_VN_TASKS, "dynamics": {"weight": 1.0}}
 
 AUX_TASK_PRESETS: dict[str, AuxTaskConfig] = {
     "paac": {},
     "unreal": _UNREAL,
-    # A2C-VN's own weight for its deconv reconstruction is 0.1 (ANCHORS.md); the rest is Table 1.
-    "a2c_vn": {**_TABLE1_A2C_VN_TASKS, "reconstruction": {"weight": 0.1}},
+    # A2C-VN's code (its Trainer, turtlebot and dmhouse alike; docs/FIDELITY.md): pixel control at
+    # weight 0.05 on 2-pixel cells of the uncropped frame, a linear reward classifier, and one
+    # reconstruction head (weight 0.1) predicting RGB, goal RGB and depth at 42x42, its depth prediction.
+    "a2c_vn": {
+        "pixel_control": {"weight": 0.05, "cell_size": 2, "crop": 0},
+        "reward_prediction": {"weight": 1.0, "hidden_dim": None},
+        "value_replay": {"weight": 1.0},
+        "reconstruction": {"weight": 0.1, "size": 42},
+    },
+    # The paper's task list (section 4): dynamics, attention reconstruction, pixel control, depth,
+    # reward prediction, value replay; Table 1's weights ("image reconstruction" 0.01 is the attention's).
     "ours": {**_OURS_NO_ATT, "attention_reconstruction": {"weight": 0.01}},
     "ours_no_att": _OURS_NO_ATT,
-    # Same tasks as a2c_vn, with Table 1's reconstruction weight.
-    "ours_no_att_dyn": _TABLE1_A2C_VN_TASKS,
+    "ours_no_att_dyn": _OURS_NO_ATT_DYN,
+    # Before docs/FIDELITY.md (RESULTS sections 1-71 trained these under the names without legacy_):
+    # Table 1's tasks plus A2C-VN's plain reconstruction in every A2C-VN-derived method, reward
+    # prediction on the stored (timeout-bootstrapped) rewards, the attention loss as per-element means.
+    "legacy_unreal": {**_UNREAL, "reward_prediction": {"weight": 1.0, "targets": "stored"}},
+    "legacy_a2c_vn": {**_LEGACY_A2C_VN_TASKS, "reconstruction": {"weight": 0.1}},
+    "legacy_ours": {**_LEGACY_OURS_NO_ATT,
+                    "attention_reconstruction": {"weight": 0.01, "reduction": "mean"}},
+    "legacy_ours_no_att": _LEGACY_OURS_NO_ATT,
+    "legacy_ours_no_att_dyn": _LEGACY_A2C_VN_TASKS,
 }
-"""The paper's configurations (PAPER.md, "Baselines and ablations"; weights from Table 1)."""
+"""The paper's configurations (PAPER.md, "Baselines and ablations"; weights from Table 1), A2C-VN's
+as its code has it, and the ``legacy_`` presets that RESULTS' sections 1-71 trained (docs/FIDELITY.md)."""
+
+LEGACY_PREFIX = "legacy_"
+METHOD_PRESETS = tuple(name for name in AUX_TASK_PRESETS if not name.startswith(LEGACY_PREFIX))
+"""The methods of the paper's comparison (each with a zoo_configs file); the legacy presets are not methods."""
 
 
 def _registered_names() -> str:
@@ -177,27 +204,37 @@ def _option_names(task_class: type[AuxTask]) -> set[str]:
 
 
 def resolve_aux_tasks(
-    aux_tasks: str | Mapping[str, Mapping[str, Any]] | None, aux_weights: Mapping[str, float] | None = None
+    aux_tasks: str | Mapping[str, Mapping[str, Any]] | None,
+    aux_weights: Mapping[str, float] | None = None,
+    aux_options: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> AuxTaskConfig:
     """A preset name or a ``{name: {"weight": w, **options}}`` mapping -> a checked config.
 
     :param aux_weights: ``{name: w}`` replacing the weights of some of ``aux_tasks``' tasks, so that a
         preset can be kept with one weight changed (``"ours"``, ``{"depth_prediction": 0.2}``)
-    :raises ValueError: for an unknown preset, task name or option, a bad weight, or a weight
-        for a task ``aux_tasks`` lacks; the message lists what is registered or configured.
+    :param aux_options: ``{name: {option: value}}`` replacing options of some of ``aux_tasks``' tasks
+        (``"ours"``, ``{"attention_reconstruction": {"reduction": "mean"}}``)
+    :raises ValueError: for an unknown preset, task name or option, a bad weight, or a weight or
+        options for a task ``aux_tasks`` lacks; the message lists what is registered or configured.
     """
     if aux_weights is not None and not isinstance(aux_weights, Mapping):
         raise ValueError(f"aux_weights must be a dict {{task_name: weight}}, got {aux_weights!r}")
-    if aux_weights:
+    if aux_options is not None and not (isinstance(aux_options, Mapping)
+                                        and all(isinstance(options, Mapping) for options in aux_options.values())):
+        raise ValueError(f"aux_options must be a dict {{task_name: {{option: value}}}}, got {aux_options!r}")
+    if aux_weights or aux_options:
         config = resolve_aux_tasks(aux_tasks)
-        missing = sorted(set(aux_weights) - set(config))
-        if missing:
-            raise ValueError(
-                f"aux_weights names {missing}, which aux_tasks={aux_tasks!r} lacks; its tasks: "
-                f"{', '.join(config) or '(none)'}. Add the task to aux_tasks or drop its weight."
-            )
-        return resolve_aux_tasks({name: {**options, "weight": aux_weights.get(name, options["weight"])}
-                                  for name, options in config.items()})
+        changes = {name: {"weight": weight} for name, weight in (aux_weights or {}).items()}
+        for name, options in (aux_options or {}).items():
+            changes[name] = {**options, **changes.get(name, {})}
+        for argument, names in (("aux_weights", aux_weights or {}), ("aux_options", aux_options or {})):
+            missing = sorted(set(names) - set(config))
+            if missing:
+                raise ValueError(
+                    f"{argument} names {missing}, which aux_tasks={aux_tasks!r} lacks; its tasks: "
+                    f"{', '.join(config) or '(none)'}. Add the task to aux_tasks or drop its {argument} entry."
+                )
+        return resolve_aux_tasks({name: {**options, **changes.get(name, {})} for name, options in config.items()})
     if aux_tasks is None:
         return {}
     if isinstance(aux_tasks, str):

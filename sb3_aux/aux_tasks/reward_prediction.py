@@ -20,6 +20,11 @@ if TYPE_CHECKING:
 ZERO, POSITIVE, NEGATIVE = 0, 1, 2
 """Reward classes."""
 
+TARGETS = ("environment", "stored")
+"""Which rewards are classified: those the environment paid, or the stored ones, whose time-limit
+steps carry sb3-contrib's bootstrap ``gamma * V`` (sb3-aux before docs/FIDELITY.md: a timeout then
+looked like a reward the environment never paid)."""
+
 
 def reward_classes(rewards: th.Tensor) -> th.Tensor:
     """Rewards (any shape) -> class indices: 0 zero, 1 positive, 2 negative."""
@@ -38,17 +43,24 @@ class RewardPrediction(AuxTask):
 
     :param n_frames: frames per sample (UNREAL: 3)
     :param rewarding_fraction: share of the batch drawn from rewarding windows, when any exist
-    :param hidden_dim: hidden layer of the classifier
+    :param hidden_dim: hidden layer of the classifier (UNREAL: 128); None: one linear layer (A2C-VN)
+    :param targets: ``"environment"`` (the rewards the environment paid) or ``"stored"`` (:data:`TARGETS`)
     """
 
     data_source = DataSource.REPLAY
     own_sampling = True
 
-    def __init__(self, context: AuxTaskContext, n_frames: int = 3, rewarding_fraction: float = 0.5, hidden_dim: int = 128):
+    def __init__(self, context: AuxTaskContext, n_frames: int = 3, rewarding_fraction: float = 0.5, hidden_dim: int | None = 128,
+                 targets: str = "environment"):
         super().__init__(context)
+        if targets not in TARGETS:
+            raise ValueError(f"targets must be one of {', '.join(map(repr, TARGETS))} (the rewards the environment "
+                             f"paid, or the stored ones with timeouts bootstrapped), got {targets!r}")
+        self.bootstrapped = targets == "stored"
         check_count("n_frames", n_frames)
         check_number("rewarding_fraction", rewarding_fraction, 0, 1)
-        check_count("hidden_dim", hidden_dim)
+        if hidden_dim is not None:
+            check_count("hidden_dim", hidden_dim)
         if n_frames > context.replay_buffer_size:  # no window would ever be sampled: the task would never train
             raise ValueError(
                 f"n_frames={n_frames} needs windows of {n_frames} rows, longer than the {context.replay_buffer_size} "
@@ -57,7 +69,8 @@ class RewardPrediction(AuxTask):
         self.n_frames = n_frames
         self.rewarding_fraction = rewarding_fraction
         in_features = n_frames * math.prod(context.feature_shapes.joint_conv)
-        self.classifier = nn.Sequential(nn.Linear(in_features, hidden_dim), nn.ReLU(), nn.Linear(hidden_dim, 3))
+        self.classifier = nn.Linear(in_features, 3) if hidden_dim is None else nn.Sequential(
+            nn.Linear(in_features, hidden_dim), nn.ReLU(), nn.Linear(hidden_dim, 3))
 
     def sample(self, replay: SequenceReplayBuffer, n_seq: int) -> ReplaySequences | None:
         """``n_seq`` windows of ``n_frames`` rows, about ``rewarding_fraction`` of them rewarding;
@@ -65,7 +78,7 @@ class RewardPrediction(AuxTask):
         envs, starts = replay.window_starts(self.n_frames, self.n_frames)
         if len(envs) < n_seq:
             return None
-        last_rewards = replay.rewards_at(envs, starts + self.n_frames - 1)
+        last_rewards = replay.rewards_at(envs, starts + self.n_frames - 1, self.bootstrapped)
         rewarding = np.flatnonzero(last_rewards != 0)
         neutral = np.flatnonzero(last_rewards == 0)
         if len(rewarding) == 0:
@@ -82,7 +95,8 @@ class RewardPrediction(AuxTask):
     def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:
         frames = batch.sequences(batch.features.conv.joint_conv)  # (n_seq, n_frames, C, h, w)
         logits = self.classifier(frames.flatten(start_dim=1))
-        targets = reward_classes(batch.sequences(batch.rewards)[:, -1])
+        rewards = batch.rewards if self.bootstrapped else batch.env_rewards
+        targets = reward_classes(batch.sequences(rewards)[:, -1])
         loss = F.cross_entropy(logits, targets)
         accuracy = (logits.argmax(dim=1) == targets).float().mean().item()
         return AuxLoss(loss, {"accuracy": accuracy})

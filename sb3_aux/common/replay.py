@@ -1,7 +1,9 @@
 """Sequence replay for the auxiliary tasks: one ring buffer per environment, compact storage.
 
-Row t of environment e holds ``(o_t, a_t, r_t, start_t)``: the observation the agent acted
-on, its action, the reward that action earned and whether o_t began an episode. Sequences
+Row t of environment e holds ``(o_t, a_t, r_t, r^env_t, start_t)``: the observation the agent
+acted on, its action, the reward the learner credits that action with (at a time limit, the
+environment's reward plus sb3-contrib's bootstrap ``gamma * V(last observation)``), the reward the
+environment paid for it, and whether o_t began an episode. Sequences
 are read in time order inside one environment's ring and never run across an episode start
 (except, when asked, into a final "bootstrap" row that may begin the next episode).
 
@@ -29,7 +31,9 @@ class ReplaySequences(NamedTuple):
     actions: np.ndarray
     """(n_seq, seq_len) int64."""
     rewards: np.ndarray
-    """(n_seq, seq_len) float32, the reward earned by each row's action."""
+    """(n_seq, seq_len) float32, the reward credited to each row's action (timeouts bootstrapped)."""
+    env_rewards: np.ndarray
+    """(n_seq, seq_len) float32, the reward the environment paid for each row's action."""
     episode_starts: np.ndarray
     """(n_seq, seq_len) float32, 1 where the row's observation began an episode."""
 
@@ -62,6 +66,7 @@ class SequenceReplayBuffer:
         }
         self.actions = np.zeros((capacity, n_envs), dtype=np.int64)
         self.rewards = np.zeros((capacity, n_envs), dtype=np.float32)
+        self.env_rewards = np.zeros((capacity, n_envs), dtype=np.float32)
         self.episode_starts = np.zeros((capacity, n_envs), dtype=np.float32)
         self.pos = 0
         self.size = 0
@@ -86,7 +91,7 @@ class SequenceReplayBuffer:
     @property
     def nbytes(self) -> int:
         """Bytes allocated by the stored arrays."""
-        arrays = [*self.observations.values(), self.actions, self.rewards, self.episode_starts]
+        arrays = [*self.observations.values(), self.actions, self.rewards, self.env_rewards, self.episode_starts]
         return sum(array.nbytes for array in arrays)
 
     def _compact(self, key: str, values: np.ndarray) -> np.ndarray:
@@ -104,13 +109,16 @@ class SequenceReplayBuffer:
         actions: np.ndarray,
         rewards: np.ndarray,
         episode_starts: np.ndarray,
+        env_rewards: np.ndarray | None = None,
     ) -> None:
         """Append T rows to every environment's ring (the oldest rows are overwritten).
 
         :param observations: each (T, n_envs, *obs_shape), e.g. a rollout buffer's arrays
         :param actions: (T, n_envs) or (T, n_envs, 1) discrete actions
-        :param rewards: (T, n_envs)
+        :param rewards: (T, n_envs) rewards the learner credits (a rollout buffer's)
         :param episode_starts: (T, n_envs)
+        :param env_rewards: (T, n_envs) rewards the environment paid; ``rewards`` when None (no timeout
+            bootstrap in them)
         """
         n_rows = len(rewards)
         rows = (self.pos + np.arange(n_rows)) % self.capacity
@@ -118,6 +126,7 @@ class SequenceReplayBuffer:
             stored[rows] = self._compact(key, observations[key])
         self.actions[rows] = actions.reshape(n_rows, self.n_envs)
         self.rewards[rows] = rewards
+        self.env_rewards[rows] = rewards if env_rewards is None else env_rewards
         self.episode_starts[rows] = episode_starts
         self.episode_starts[rows[0], self._start_next_row] = 1.0
         self._start_next_row[:] = False
@@ -151,9 +160,10 @@ class SequenceReplayBuffer:
         logical, envs = np.nonzero(starts_inside == 0)
         return envs, logical
 
-    def rewards_at(self, envs: np.ndarray, logical: np.ndarray) -> np.ndarray:
-        """(M,) stored rewards at (env, logical position) pairs."""
-        return self.rewards[self._physical(logical), envs]
+    def rewards_at(self, envs: np.ndarray, logical: np.ndarray, bootstrapped: bool = False) -> np.ndarray:
+        """(M,) rewards the environment paid at (env, logical position) pairs; ``bootstrapped``: the
+        credited rewards (timeouts bootstrapped) instead."""
+        return (self.rewards if bootstrapped else self.env_rewards)[self._physical(logical), envs]
 
     def gather(self, envs: np.ndarray, logical_starts: np.ndarray, seq_len: int) -> ReplaySequences:
         """The ``seq_len`` rows from each (env, logical start), batch-first."""
@@ -163,6 +173,7 @@ class SequenceReplayBuffer:
             observations={key: stored[rows, columns] for key, stored in self.observations.items()},
             actions=self.actions[rows, columns],
             rewards=self.rewards[rows, columns],
+            env_rewards=self.env_rewards[rows, columns],
             episode_starts=self.episode_starts[rows, columns],
         )
 
