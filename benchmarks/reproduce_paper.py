@@ -39,7 +39,6 @@ import inspect
 import math
 import multiprocessing
 import re
-import shutil
 import time
 import zipfile
 from collections.abc import Callable, Mapping, Sequence
@@ -58,6 +57,7 @@ from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
 from sb3_aux.aux_tasks import LEGACY_PREFIX, resolve_aux_tasks
+from sb3_aux.common.files import atomic_copy, atomic_path, atomic_write_text
 from sb3_aux.common.torch_layers import TARGET_POOLING
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
 from sb3_aux.envs.augmentation import AugmentationConfig
@@ -122,8 +122,8 @@ def read_episodes(path: Path) -> NavigationMetrics:
 
 
 def write_episodes(path: Path, metrics: NavigationMetrics) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(metrics.episode_rows()).to_csv(path, index=False)
+    with atomic_path(path) as temporary:
+        pd.DataFrame(metrics.episode_rows()).to_csv(temporary, index=False)
 
 
 CHECKPOINT_EVALUATION_PREFIX = "checkpoint"
@@ -232,8 +232,7 @@ def archive(by_method: dict[str, list[runs.Run]], plan: runs.Plan, env_id: str, 
     name = evaluation_name(plan.eval_episodes, plan.eval_seed, reference_env_kwargs(env_id, plan), plan.eval_envs)
     for source, copy in zip(reference_paths(plan.log_root, env_id, name).values(),
                             reference_paths(destination, env_id, name).values()):
-        copy.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(source, copy)
+        atomic_copy(source, copy)
 
 
 def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, env_kwargs: dict,
@@ -285,7 +284,8 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
         chosen = {runs.METHOD_TITLES[m]: runs.aggregate_runs(trained[m], plan.window) for m in methods}
         figure = runs.plot_learning_curves(chosen, title=f"{env_id}, {section}: {name} (mean and min-max over seeds)")
         path = figures / f"{section}-{env_id}-{name}.png"
-        figure.savefig(path, dpi=100)
+        with atomic_path(path) as temporary:
+            figure.savefig(temporary, dpi=100, format="png")
         lines += [f"![{env_id} {name}]({path.relative_to(docs).as_posix()})", ""]
 
     evaluation_kwargs = EVALUATION_ENV_KWARGS[env_id]
@@ -610,7 +610,7 @@ def replace_generated(document: Path, section: str, generated: str) -> None:
         text = before + block + rest.split(end, 1)[1]
     else:
         text = f"{text.rstrip()}\n\n{block}\n" if text else f"{block}\n"
-    document.write_text(text)
+    atomic_write_text(document, text)
 
 
 def main() -> None:

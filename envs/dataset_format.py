@@ -32,6 +32,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from sb3_aux.common.files import atomic_path
 from sb3_aux.envs.lattice import CELL_SIZE, N_HEADINGS
 
 FORMAT_VERSION = 1
@@ -275,8 +276,8 @@ def write_dataset(
     :param overwrite: replace an existing file (otherwise an existing path is an error).
 
     The file is written beside ``path`` under a temporary name and moved into place when
-    complete, so a crash never leaves a truncated file under the real name. It is checked by
-    reading it back with :func:`load_dataset`.
+    complete (:func:`~sb3_aux.common.files.atomic_path`), so a crash never leaves a truncated file
+    under the real name. It is checked by reading it back with :func:`load_dataset` first.
     """
     path = check_writable(path, overwrite)
     if depth_units not in DEPTH_UNITS:
@@ -288,10 +289,8 @@ def write_dataset(
         raise ValueError(f"images must be (N, H, W, 3) uint8, got {images.shape} {images.dtype}.")
     height, width = images.shape[1:3]
     group = f"{height}x{width}"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(f".{path.name}.{os.getpid()}.partial")
     try:
-        with h5py.File(partial, "w") as file:
+        with atomic_path(path) as partial, h5py.File(partial, "w") as file:
             file.create_dataset("grid", data=np.asarray(grid, dtype=np.int32))
             file.create_dataset("positions", data=np.asarray(positions, dtype=np.float32))
             # Chunks of one image keep lazy per-step reads of augmented copies cheap.
@@ -307,12 +306,8 @@ def write_dataset(
                 source=str(source),
                 depth_units=depth_units,
             )
-        load_dataset(partial, group=group, with_augmentations=False)
-        os.replace(partial, path)
+            file.close()
+            load_dataset(partial, group=group, with_augmentations=False)
     except DatasetFormatError as error:
-        partial.unlink(missing_ok=True)
         raise ValueError(f"Cannot write dataset {os.fspath(path)!r}: {error.problem}") from None
-    except BaseException:
-        partial.unlink(missing_ok=True)
-        raise
     return path

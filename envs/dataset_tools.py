@@ -12,6 +12,7 @@ import cv2
 import numpy as np
 from tqdm.auto import tqdm
 
+from sb3_aux.common.files import atomic_path
 from sb3_aux.envs.dataset_env import coverage_map, prepared_dataset
 from sb3_aux.envs.dataset_format import (
     NavDataset,
@@ -254,7 +255,8 @@ def dataset_info(path: str | os.PathLike, output_dir: str | os.PathLike | None =
             occupancy, _ = coverage_map(covered, data.origin, data.cell_size)
             for suffix, picture in (("contact_sheet", _contact_sheet(data)), ("occupancy", occupancy)):
                 pictures.append(output_dir / f"{path.stem}_{suffix}.png")
-                cv2.imwrite(os.fspath(pictures[-1]), cv2.cvtColor(picture, cv2.COLOR_RGB2BGR))
+                with atomic_path(pictures[-1]) as temporary:
+                    cv2.imwrite(os.fspath(temporary), cv2.cvtColor(picture, cv2.COLOR_RGB2BGR))
         return DatasetSummary(
             path=path,
             source=data.source,

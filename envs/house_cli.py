@@ -6,6 +6,7 @@ import argparse
 
 import cv2
 
+from sb3_aux.common.files import atomic_path
 from sb3_aux.envs.house_env import HouseNavEnv
 from sb3_aux.envs.house_map import draw_house
 
@@ -37,7 +38,8 @@ def show_house(args: argparse.Namespace) -> int:
             picture = env.top_down_map()
     finally:
         env.close()
-    if not cv2.imwrite(args.out, cv2.cvtColor(picture, cv2.COLOR_RGB2BGR)):
-        raise ValueError(f"could not write {args.out!r}: use a writable path ending in .png")
+    with atomic_path(args.out) as temporary:
+        if not cv2.imwrite(str(temporary), cv2.cvtColor(picture, cv2.COLOR_RGB2BGR)):
+            raise ValueError(f"could not write {args.out!r}: use a writable path ending in .png")
     print(f"house {args.seed}: {len(env.layout.rooms)} rooms, {int(env.layout.free.sum())} free cells -> {args.out}")
     return 0

@@ -13,6 +13,7 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 
+from sb3_aux.common.files import atomic_path
 from sb3_aux.envs.cache import cache_dir, source_digest
 
 TILE = 128
@@ -206,9 +207,8 @@ def atlas_path() -> str:
     :func:`~sb3_aux.envs.cache.source_digest`, so an edited texture makes a new atlas."""
     path = cache_dir() / f"texture_atlas_{source_digest(__name__)[:10]}.png"
     if not path.exists():
-        temporary = path.with_suffix(f".{np.random.default_rng().integers(1 << 30)}.png")
-        cv2.imwrite(str(temporary), cv2.cvtColor(cached_atlas(), cv2.COLOR_RGB2BGR))
-        temporary.replace(path)  # atomic: parallel processes never read a half-written file
+        with atomic_path(path) as temporary:  # parallel processes never read a half-written file
+            cv2.imwrite(str(temporary), cv2.cvtColor(cached_atlas(), cv2.COLOR_RGB2BGR))
     return str(path)
 
 

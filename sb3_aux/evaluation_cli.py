@@ -11,6 +11,7 @@ from typing import Any
 
 import gymnasium as gym
 
+from sb3_aux.common.files import atomic_path, atomic_write_text
 from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
 from sb3_aux.evaluation import NavigationMetrics, Predictor, evaluate_navigation, format_metrics_table
 
@@ -82,12 +83,12 @@ def write_results(prefix: str, rows: dict[str, NavigationMetrics], settings: dic
     csv_path, json_path = Path(f"{prefix}.csv"), Path(f"{prefix}.json")
     csv_path.parent.mkdir(parents=True, exist_ok=True)
     episode_rows = [{"name": name, **row} for name, metrics in rows.items() for row in metrics.episode_rows()]
-    with csv_path.open("w", newline="") as file:
+    with atomic_path(csv_path) as temporary, temporary.open("w", newline="") as file:
         writer = csv.DictWriter(file, fieldnames=list(episode_rows[0]))
         writer.writeheader()
         writer.writerows(episode_rows)
     summaries = {name: {k: _json_number(v) for k, v in m.summary().items()} for name, m in rows.items()}
-    json_path.write_text(json.dumps({**settings, "metrics": summaries}, indent=2) + "\n")
+    atomic_write_text(json_path, json.dumps({**settings, "metrics": summaries}, indent=2) + "\n")
     return [csv_path, json_path]
 
 

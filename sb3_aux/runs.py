@@ -55,6 +55,7 @@ import yaml
 from stable_baselines3.common.monitor import get_monitor_files
 
 from sb3_aux.cli import main as sb3_aux_main
+from sb3_aux.common.files import atomic_copy, atomic_write_text
 from sb3_aux.evaluation import METRIC_NAMES, NavigationMetrics, evaluate_navigation
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS, load_model, reference_agent
 from sb3_aux.zoo import method_config_path
@@ -84,9 +85,34 @@ MODEL_RECORD = "model.json"
 zip's ``sha256`` and ``bytes``."""
 
 
+class _ZooYamlLoader(yaml.SafeLoader):
+    """YAML's safe loader, plus the two Python tags rl-zoo3's ``args.yml`` / ``config.yml`` use: an
+    OrderedDict as a list of pairs, and a tuple. Any other Python tag is refused: a file from
+    elsewhere (an archived run) cannot make loading it run code, as rl-zoo3's own
+    ``yaml.unsafe_load`` would."""
+
+
+def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[str, Any]:
+    (pairs,) = loader.construct_sequence(node, deep=True)
+    return dict(pairs)
+
+
+_ZooYamlLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict)
+_ZooYamlLoader.add_constructor("tag:yaml.org,2002:python/tuple", yaml.FullLoader.construct_python_tuple)
+
+
 def _read_yaml(path: Path) -> dict[str, Any]:
-    # rl-zoo3 dumps OrderedDicts (python tags); its own enjoy reads them with the unsafe loader too.
-    return dict(yaml.unsafe_load(path.read_text()) or {})
+    """A run's ``args.yml`` or ``config.yml``.
+
+    :raises ValueError: the file asks for a Python object other than rl-zoo3's OrderedDict
+    """
+    try:
+        return dict(yaml.load(path.read_text(), Loader=_ZooYamlLoader) or {})
+    except yaml.constructor.ConstructorError as error:
+        where = f", line {error.problem_mark.line + 1}" if error.problem_mark else ""
+        raise ValueError(f"{path}{where}: {error.problem}; sb3-aux reads run files with YAML's "
+                         "safe loader, which builds no Python object but rl-zoo3's OrderedDicts and tuples: this file was not "
+                         "written by rl-zoo3, or was changed since. Restore the run's own file, or drop the run") from None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -215,6 +241,10 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
                          "finished run can be archived")
     folder = Path(destination_root) / run.label / run.algo
     destination = folder / run.path.name
+    if not destination.resolve().is_relative_to(Path(destination_root).resolve()) or \
+            any(part in ("", ".", "..") or "/" in part or "\\" in part for part in (run.label, run.algo)):
+        raise ValueError(f"{run.path}: its label {run.label!r} and algo {run.algo!r} (args.yml) would archive it to "
+                         f"{destination}, outside {destination_root}; a run's label and algo are single folder names")
     if destination.resolve() == run.path.resolve():
         raise ValueError(f"{run.path} is already under {destination_root}: archive it to another log root")
     record = _model_record(run)
@@ -227,8 +257,8 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
     # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record, and the
     # checkpoints, whose cached evaluations are kept.
     ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock")
-    shutil.copytree(run.path, destination, ignore=ignored, dirs_exist_ok=True)
-    (destination / MODEL_RECORD).write_text(json.dumps(record, indent=2) + "\n")
+    shutil.copytree(run.path, destination, ignore=ignored, dirs_exist_ok=True, copy_function=atomic_copy)
+    atomic_write_text(destination / MODEL_RECORD, json.dumps(record, indent=2) + "\n")
     return Run.load(destination)
 
 
@@ -354,7 +384,7 @@ def train_run(log_root: str | Path, spec: RunSpec) -> Run:
         found = f"; {len(new_runs)} new runs of these settings" if status == 0 else ""
         raise RuntimeError(f"{command} failed (exit status {status}{found}):\n{output.getvalue()[-4000:]}")
     run = new_runs[0]
-    (run.path / "train.log").write_text(f"{command}\n\n{output.getvalue()}")
+    atomic_write_text(run.path / "train.log", f"{command}\n\n{output.getvalue()}")
     if not run.finished:  # Ctrl-C or SIGTERM: rl-zoo3 saves the model so far and returns as if done
         raise RuntimeError(f"{command} was stopped after {run.trained_frames} of {run.frames} frames; the model "
                            f"trained so far is kept in {run.path} (delete that folder to train the run anew)")

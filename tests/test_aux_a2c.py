@@ -7,6 +7,7 @@ import importlib.util
 import re
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
@@ -319,3 +320,63 @@ def test_progress_bar_and_tensorboard_log(room_dataset, tmp_path) -> None:  # no
     events.Reload()
     tags = set(events.Tags()["scalars"])
     assert {"aux/pixel_control", "aux/reward_prediction", "aux/value_replay", "aux/total"} <= tags
+
+
+class _Corrupting(gym.Wrapper):
+    """Returns a NaN reward, or a NaN depth pixel, from its ``after``-th step on."""
+
+    def __init__(self, env: gym.Env, what: str, after: int):
+        super().__init__(env)
+        self.what, self.after, self.steps = what, after, 0
+
+    def step(self, action):
+        observation, reward, terminated, truncated, info = self.env.step(action)
+        self.steps += 1
+        if self.steps >= self.after:
+            if self.what == "reward":
+                reward = float("nan")
+            else:
+                observation = {**observation, "depth": observation["depth"].copy()}
+                observation["depth"][0, 3, 4] = np.inf
+        return observation, reward, terminated, truncated, info
+
+
+@register_aux_task("test_nan_after_two_updates")
+class NanAfterTwoUpdates(AuxTask):
+    """A faulty user task: finite for two updates, then NaN."""
+
+    data_source = DataSource.ROLLOUT
+
+    def __init__(self, context):
+        super().__init__(context)
+        self.calls = 0
+
+    def loss(self, batch, policy):
+        self.calls += 1
+        value = batch.features.conv.pre_lstm.mean() * 0.0
+        return AuxLoss(value if self.calls <= 2 else value + float("nan"))
+
+
+@pytest.mark.parametrize("what, message", [
+    ("reward", "environment 1 returned a non-finite reward (nan) at rollout step 2 (frame 24): rewards and observations "
+     "must be finite"),
+    ("depth", "environment 1 returned a non-finite observation 'depth' (inf) at rollout step 2"),
+])
+def test_a_non_finite_reward_or_observation_stops_training_by_name(room_dataset, what, message) -> None:  # noqa: F811
+    """The third step of env 1 in the third rollout (frames 20-29 of 2 envs x 5 steps) is corrupted."""
+    envs = [lambda: DatasetNavEnv(**room_env_kwargs(room_dataset)),
+            lambda: _Corrupting(DatasetNavEnv(**room_env_kwargs(room_dataset)), what, after=13)]
+    model = AuxA2C("NavPolicy", DummyVecEnv(envs), aux_tasks="unreal", n_steps=5, replay_buffer_size=60,
+                   replay_batch_size=2, replay_sequence_length=4, seed=0, device="cpu")
+    with pytest.raises(ValueError, match=re.escape(message)):
+        model.learn(100)
+    assert model._n_updates == 2 and model.num_timesteps == 24  # stopped in the third rollout
+    assert all(th.isfinite(value).all() for value in _parameters(model).values())
+    assert np.isfinite(model.replay_buffer.rewards).all()  # the bad rollout never reached the replay
+
+
+def test_a_non_finite_task_loss_stops_training_before_the_update_by_name(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, {"test_nan_after_two_updates": {"weight": 1.0}, "value_replay": {"weight": 1.0}})
+    with pytest.raises(ValueError, match=re.escape("at update 2 aux task 'test_nan_after_two_updates''s weighted loss is nan")):
+        model.learn(100)
+    assert model._n_updates == 2 and all(th.isfinite(value).all() for value in _parameters(model).values())

@@ -67,8 +67,9 @@ def test_the_default_dataset_and_the_atlas_are_keyed_by_the_code_that_makes_them
     assert renderer <= capture_sources
     # The environment that reads the file is no part of making it: editing it reuses the file.
     assert not capture_sources & {"sb3_aux.envs.dataset_env", "sb3_aux.envs.augmentation", "sb3_aux.envs.dataset_tools"}
-    assert not any(name.startswith(("sb3_aux.aux_a2c", "sb3_aux.common")) for name in capture_sources)
-    assert set(source_files("sb3_aux.envs.textures")) == {"sb3_aux.envs.textures", "sb3_aux.envs.cache"}
+    # Of the shared modules only the atomic writer, which writes the files.
+    assert not any(name.startswith(("sb3_aux.aux_a2c", "sb3_aux.common")) for name in capture_sources - {"sb3_aux.common.files"})
+    assert set(source_files("sb3_aux.envs.textures")) == {"sb3_aux.envs.textures", "sb3_aux.envs.cache", "sb3_aux.common.files"}
     monkeypatch.setenv("SB3_AUX_CACHE", str(tmp_path))
     atlas = Path(textures.atlas_path())
     assert atlas.name == f"texture_atlas_{source_digest('sb3_aux.envs.textures')[:10]}.png" and atlas.exists()

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import os
 import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -47,7 +50,23 @@ def test_round_trip_keeps_arrays_and_attributes(tmp_path):
     assert data.augmented_images is None and data.file is None
     with h5py.File(path, "r") as file:
         assert file.attrs["format_version"] == FORMAT_VERSION and file.attrs["depth_units"] == "millimetres"
-    assert not list(tmp_path.glob(".*partial")), "the temporary file is moved into place"
+    assert [entry.name for entry in tmp_path.iterdir()] == ["d.hdf5"], "the temporary file is moved into place"
+
+
+def test_a_writer_killed_mid_write_leaves_the_old_file_and_its_temporary_goes_next_time(tmp_path):
+    grid, positions, images, depths = small_arrays()
+    path = write_dataset(tmp_path / "d.hdf5", grid, positions, images, depths, source="first")
+    code = ("import os, sys; import numpy as np; sys.path.insert(0, {tests!r}); from test_dataset_format import small_arrays; "
+            "from sb3_aux.envs import dataset_format as f; import h5py; "
+            "h5py.File.create_dataset = lambda *a, **k: os.kill(os.getpid(), 9); "  # dies in the middle of the write
+            "f.write_dataset({path!r}, *small_arrays(), source='second', overwrite=True)")
+    died = subprocess.run([sys.executable, "-c", code.format(tests=str(Path(__file__).parent), path=str(path))])
+    assert died.returncode == -9
+    left = [entry.name for entry in tmp_path.iterdir() if entry.name != "d.hdf5"]
+    assert len(left) == 1 and left[0].startswith(".d.hdf5."), left  # SIGKILL cannot clean up after itself
+    assert load_dataset(path).source == "first"  # the real name still holds the old, whole file
+    write_dataset(path, grid, positions, images, depths, source="third", overwrite=True)
+    assert [entry.name for entry in tmp_path.iterdir()] == ["d.hdf5"] and load_dataset(path).source == "third"
 
 
 def test_written_file_has_exactly_a2cvn_keys_and_dtypes(tmp_path):

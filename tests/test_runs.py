@@ -7,6 +7,7 @@ import dataclasses
 import hashlib
 import importlib.util
 import json
+import pathlib
 import math
 import multiprocessing
 import re
@@ -426,6 +427,30 @@ def test_only_finished_runs_are_archived(tmp_path):
     with pytest.raises(ValueError, match="not finished"):
         runs.archive_run(stopped, tmp_path / "archive")
     assert not (tmp_path / "archive").exists()
+
+
+def test_an_archive_never_writes_outside_its_folder(tmp_path):
+    """args.yml's algo names a folder of the archive: "../.." in a received run must not escape it."""
+    path = tmp_path / "logs" / "ours" / "aux_a2c" / f"{REAL}_1"
+    write_finished_run(path, REAL, 1, 1000, trained=1000)
+    args = yaml.safe_load((path / REAL / "args.yml").read_text())
+    (path / REAL / "args.yml").write_text(yaml.dump({**args, "algo": "../../.."}))
+    with pytest.raises(ValueError, match="outside .*archive/deep; a run's label and algo are single folder names"):
+        runs.archive_run(runs.Run.load(path), tmp_path / "archive" / "deep")
+    assert sorted(entry.name for entry in tmp_path.iterdir()) == ["logs"]
+
+
+def test_run_files_asking_for_python_objects_are_refused(tmp_path):
+    """rl-zoo3's OrderedDict tag is read; any other Python tag (code to run) is refused by name."""
+    path = tmp_path / "logs" / "ours" / "aux_a2c" / f"{REAL}_1"
+    write_finished_run(path, REAL, 1, 1000, trained=1000)
+    (path / REAL / "config.yml").write_text("!!python/object/apply:os.system ['touch pwned']\n")
+    with pytest.raises(ValueError, match="config.yml, line 1: could not determine a constructor for the tag .*os.system.*safe loader"):
+        runs.Run.load(path)
+    assert not (tmp_path / "pwned").exists() and not pathlib.Path("pwned").exists()
+    ordered = "!!python/object/apply:collections.OrderedDict\n- - - aux_tasks\n    - ours\n"
+    (path / REAL / "config.yml").write_text(ordered)
+    assert runs.Run.load(path).config == {"aux_tasks": "ours"}
 
 
 def benchmark_script(name: str = "reproduce_paper"):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import pathlib
 import warnings
+from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -31,6 +32,7 @@ from sb3_aux.aux_tasks.base import (
     resolve_aux_tasks,
 )
 from sb3_aux.common.checks import check_count, check_number
+from sb3_aux.common.files import atomic_path
 from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
 
 SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
@@ -40,6 +42,12 @@ DEFAULT_N_ENVS = 16
 
 PAPER_TRAINING_FRAMES: dict[str, int] = {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000}
 """The paper's training budget per environment id (``learn()`` without an argument)."""
+
+
+def _with_default_suffix(path: str | pathlib.Path, suffix: str) -> pathlib.Path:
+    """``path``, with ``suffix`` added when it has none (what SB3's writers do)."""
+    path = pathlib.Path(path)
+    return path if path.suffix else path.with_name(path.name + suffix)
 
 
 def paper_training_frames(env: VecEnv) -> int:
@@ -62,24 +70,43 @@ REPLAY_BATCHING = ("shared", "per_task")
 pass) for all of them, or a batch each (A2C-VN)."""
 
 
-class EnvRewardRecorder(VecEnvWrapper):
+class EnvStepRecorder(VecEnvWrapper):
     """Keeps the rewards the environments return during one rollout, before sb3-contrib adds its
-    time-limit bootstrap to them in place.
+    time-limit bootstrap to them in place, and stops the rollout at the first reward or float
+    observation that is not finite (NaN, inf), naming it: past that step it would reach the policy,
+    the returns and the replay, and turn every weight into NaN within one update.
 
     :param venv: the environments a rollout steps
     :param n_steps: steps of the rollout
+    :param first_frame: ``num_timesteps`` at the rollout's start (for the error message)
     """
 
-    def __init__(self, venv: VecEnv, n_steps: int):
+    def __init__(self, venv: VecEnv, n_steps: int, first_frame: int = 0):
         super().__init__(venv)
         self.rewards = np.zeros((n_steps, venv.num_envs), dtype=np.float32)
         self._step = 0
+        self._first_frame = first_frame
 
     def reset(self) -> VecEnvObs:
         return self.venv.reset()
 
     def step_wait(self) -> VecEnvStepReturn:
         observations, rewards, dones, infos = self.venv.step_wait()
+        values = {"reward": np.asarray(rewards, dtype=np.float64)}
+        if isinstance(observations, dict):
+            values.update({f"observation {key!r}": np.asarray(array) for key, array in observations.items()
+                           if np.issubdtype(np.asarray(array).dtype, np.floating)})
+        for what, array in values.items():
+            rows = array.reshape(self.num_envs, -1)
+            finite = np.isfinite(rows)
+            if not finite.all():
+                env = int(np.flatnonzero(~finite.all(axis=1))[0])
+                raise ValueError(
+                    f"environment {env} returned a non-finite {what} ({rows[env][~finite[env]][0]}) at rollout step {self._step} "
+                    f"(frame {self._first_frame + self._step * self.num_envs:,}): rewards and observations must be "
+                    "finite. Check the environment and its wrappers (a reward-shaping wrapper, a dataset with NaN "
+                    "depths). Training stopped before the value reached the policy, the replay or the weights."
+                )
         self.rewards[self._step] = rewards
         self._step += 1
         return observations, rewards, dones, infos
@@ -319,7 +346,7 @@ class AuxA2C(A2C):
         replay keeps them (value replay wants exactly that) and, beside them, the rewards the
         environments paid (reward prediction classifies those).
         """
-        recorder = EnvRewardRecorder(env, n_rollout_steps)
+        recorder = EnvStepRecorder(env, n_rollout_steps, self.num_timesteps)
         if not RecurrentPPO.collect_rollouts(self, recorder, callback, rollout_buffer, n_rollout_steps):  # type: ignore[arg-type]
             return False
         if self.replay_buffer is not None:
@@ -437,6 +464,16 @@ class AuxA2C(A2C):
             self.logger.record(f"grad_norm/{name}", task_norm)
             self.logger.record(f"grad_share/{name}", task_norm / a2c_norm if a2c_norm > 0 else float("inf"))
 
+    def _non_finite_loss_message(self, policy_loss: th.Tensor, value_loss: th.Tensor, entropy_loss: th.Tensor,
+                                 aux_losses: dict[str, th.Tensor]) -> str:
+        """Which loss is not finite, for the error that stops training before it reaches the weights."""
+        terms = {"the policy loss": policy_loss, "the value loss": value_loss, "the entropy loss": entropy_loss,
+                 **{f"aux task {name!r}'s weighted loss": loss for name, loss in aux_losses.items()}}
+        bad = [f"{name} is {value.item()}" for name, value in terms.items() if not th.isfinite(value)]
+        return (f"at update {self._n_updates} {', '.join(bad)}: the rewards and observations were finite, so the "
+                "network or a task produced it (a task's loss, a learning rate that made the weights diverge). "
+                "Training stopped before the update; the weights are left as after the last one.")
+
     def train(self) -> None:
         """One gradient step over the rollout (as sequences) and the aux tasks' batches; none
         before ``learning_starts`` frames."""
@@ -456,12 +493,18 @@ class AuxA2C(A2C):
         a2c_loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
         aux_losses = self._aux_losses(batch)
         loss = a2c_loss + sum(aux_losses.values())
+        if not th.isfinite(loss):
+            raise ValueError(self._non_finite_loss_message(policy_loss, value_loss, entropy_loss, aux_losses))
         if self.gradient_share_interval is not None and self._n_updates % self.gradient_share_interval == 0:
             self._record_gradient_shares(a2c_loss, aux_losses)
 
         self.policy.optimizer.zero_grad()
         loss.backward()
         grad_norm = th.nn.utils.clip_grad_norm_(self._trained_parameters(), self.max_grad_norm)
+        if not th.isfinite(grad_norm):
+            raise ValueError(f"the gradient norm is {grad_norm.item()} although every loss is finite ({loss.item():.4g}): "
+                             "the update overflowed. Lower the learning rate or the aux task weights; the weights "
+                             "are left as after the last update.")
         self.policy.optimizer.step()
 
         self._n_updates += 1
@@ -497,11 +540,28 @@ class AuxA2C(A2C):
             progress_bar=progress_bar,
         )
 
+    def save(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        exclude: Iterable[str] | None = None,
+        include: Iterable[str] | None = None,
+    ) -> None:
+        """SB3's ``save``, atomic for a path: the zip is written under a temporary name beside it and
+        renamed into place, so an interrupted save (a second SIGTERM, a SIGKILL) leaves the previous
+        file whole (:mod:`sb3_aux.common.files`). As in SB3, ``.zip`` is added to a path without a suffix."""
+        if isinstance(path, io.BufferedIOBase):
+            return super().save(path, exclude, include)
+        with atomic_path(_with_default_suffix(path, ".zip")) as temporary:
+            super().save(temporary, exclude, include)
+
     def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
-        """Pickle the replay (rl-zoo3 calls this when asked to save it)."""
+        """Pickle the replay (rl-zoo3 calls this when asked to save it); atomic for a path, as :meth:`save`."""
         if self.replay_buffer is None:
             raise ValueError("this configuration has no replay tasks, hence no replay buffer to save")
-        save_to_pkl(path, self.replay_buffer, self.verbose)
+        if isinstance(path, io.BufferedIOBase):
+            return save_to_pkl(path, self.replay_buffer, self.verbose)
+        with atomic_path(_with_default_suffix(path, ".pkl")) as temporary:
+            save_to_pkl(temporary, self.replay_buffer, self.verbose)
 
     def load_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase, truncate_last_traj: bool = True) -> None:
         """Load a pickled replay.
