@@ -211,8 +211,9 @@ class DatasetNavEnv(LatticeNavEnv):
             resolution=resolution, complexity=complexity, render_mode=render_mode,
             wrong_terminate_reward=wrong_terminate_reward, collision_reward=collision_reward, turn_reward=turn_reward,
         )
-        if not isinstance(distinct_goals, (bool, np.bool_)):
-            raise ValueError(f"distinct_goals must be True or False, got {distinct_goals!r}.")
+        for name, value in (("augment", augment), ("distinct_goals", distinct_goals)):
+            if not isinstance(value, (bool, np.bool_)):  # "no" or "False" from a command line is truthy
+                raise ValueError(f"{name} must be True or False, got {value!r}.")
         if dataset_path is None:
             dataset_path = default_dataset_path(resolution=self.resolution)
         path = Path(dataset_path).expanduser().resolve()

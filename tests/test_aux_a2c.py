@@ -105,12 +105,24 @@ def test_learning_starts_fills_the_replay_before_the_first_update(room_dataset) 
     ({"learning_rate_decay_frames": 0}, "learning_rate_decay_frames must be > 0 frames, or None for no decay, got 0"),
     ({"replay_batching": "each"}, "replay_batching must be one of 'shared', 'per_task'"),
     ({"gradient_share_interval": 0}, "gradient_share_interval must be a whole number >= 1, got 0"),
+    ({"gamma": float("nan")}, "gamma must be a number in [0, 1], got nan"),
+    ({"gamma": 5}, "gamma must be a number in [0, 1], got 5"),
+    ({"ent_coef": float("nan")}, "ent_coef must be a number >= 0, got nan"),
+    ({"vf_coef": -1}, "vf_coef must be a number >= 0, got -1"),
+    ({"max_grad_norm": float("nan")}, "max_grad_norm must be a number >= 0, got nan"),
+    ({"max_grad_norm": 0}, "max_grad_norm must be > 0, got 0"),
+    ({"rms_prop_eps": 0}, "rms_prop_eps must be > 0, got 0"),
+    ({"learning_rate": float("inf")}, "learning_rate must be a number >= 0, got inf"),
+    ({"aux_tasks": ["pixel_control"]}, "aux_tasks must be a preset name (paac, unreal, a2c_vn, ours, ours_no_att, "
+     "ours_no_att_dyn) or a dict {task_name: {'weight': w, **options}}, got ['pixel_control']"),
+    ({"aux_tasks": {"pixel_control": 0.8}}, "aux task 'pixel_control': its entry must be a dict of options such as {'weight': 1.0}, got 0.8"),
 ])
 def test_option_values_that_cannot_train_are_refused_by_name(room_dataset, options, message) -> None:  # noqa: F811
     # Left through, these fail deep in the first update, or (the sequence longer than the replay,
     # the negative or zero decay) train without the replay tasks or at another learning rate.
+    options = {"aux_tasks": "ours", **options}
     with pytest.raises(ValueError, match=re.escape(message)):
-        small_learner(room_dataset, "ours", **options)
+        small_learner(room_dataset, **options)
 
 
 def test_the_policy_kwargs_given_are_left_as_given(room_dataset) -> None:  # noqa: F811

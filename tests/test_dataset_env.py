@@ -183,6 +183,14 @@ def test_collision_reward_charges_blocked_moves_only(a2cvn_file):
             DatasetNavEnv(a2cvn_file, augment=False, verbose=0, collision_reward=bad)
 
 
+@pytest.mark.parametrize("name", ["augment", "distinct_goals"])
+def test_switches_take_booleans_only(a2cvn_file, name):
+    """A command line's "no" or "False" is a truthy string: refused, not read as True."""
+    for bad in ("no", "False", 0, None):
+        with pytest.raises(ValueError, match=f"{name} must be True or False, got {bad!r}"):
+            DatasetNavEnv(a2cvn_file, verbose=0, **{name: bad})
+
+
 def test_turn_reward_charges_every_turn_as_a2c_vns_environment_does(a2cvn_file):
     """A2C-VN's reward (its _move reports every turn as a collision): -0.01 per turn and per blocked
     move, 0 for a free move and for a wrong terminate, 1 for a success."""

@@ -112,6 +112,23 @@ class EnvStepRecorder(VecEnvWrapper):
         return observations, rewards, dones, infos
 
 
+def _check_learner_numbers(gamma: float, ent_coef: float, vf_coef: float, max_grad_norm: float, rms_prop_eps: float,
+                           learning_rate: float | Schedule) -> None:
+    """Refuse A2C's numbers that make every update NaN, or no update at all, before anything is built.
+
+    :raises ValueError: naming the option, the value and the range it needs
+    """
+    check_number("gamma", gamma, 0, 1)
+    check_number("ent_coef", ent_coef, 0)
+    check_number("vf_coef", vf_coef, 0)
+    if not callable(learning_rate):
+        check_number("learning_rate", learning_rate, 0)
+    for name, value in (("max_grad_norm", max_grad_norm), ("rms_prop_eps", rms_prop_eps)):
+        check_number(name, value, 0)
+        if value == 0:  # a zero clip scales every gradient to nothing; a zero eps divides by zero at the first step
+            raise ValueError(f"{name} must be > 0, got {value!r}")
+
+
 def _check_options(
     n_steps: int,
     learning_rate_decay_frames: float | None,
@@ -236,6 +253,7 @@ class AuxA2C(A2C):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
+        _check_learner_numbers(gamma, ent_coef, vf_coef, max_grad_norm, rms_prop_eps, learning_rate)
         _check_options(n_steps, learning_rate_decay_frames, replay_buffer_size, replay_batch_size,
                        replay_sequence_length, replay_depth_pooling, learning_starts, replay_batching,
                        gradient_share_interval)

@@ -237,6 +237,9 @@ def resolve_aux_tasks(
         return resolve_aux_tasks({name: {**options, **changes.get(name, {})} for name, options in config.items()})
     if aux_tasks is None:
         return {}
+    if not isinstance(aux_tasks, (str, Mapping)):
+        raise ValueError(f"aux_tasks must be a preset name ({', '.join(METHOD_PRESETS)}) or a dict {{task_name: "
+                         f"{{'weight': w, **options}}}}, got {aux_tasks!r}; e.g. {{'pixel_control': {{'weight': 0.8}}}}")
     if isinstance(aux_tasks, str):
         if aux_tasks not in AUX_TASK_PRESETS:
             raise ValueError(
@@ -248,6 +251,8 @@ def resolve_aux_tasks(
     for name, options in aux_tasks.items():
         if name not in AUX_TASK_REGISTRY:
             raise ValueError(f"unknown aux task {name!r}; registered aux tasks: {_registered_names()}")
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"aux task {name!r}: its entry must be a dict of options such as {{'weight': 1.0}}, got {options!r}")
         options = dict(options or {})
         weight = options.get("weight", 1.0)
         try:
