@@ -51,7 +51,8 @@ def zoo_env_kwargs(dataset: Path) -> list[str]:
 
 
 def test_one_file_per_method_with_table1_values():
-    assert sorted(path.stem for path in ZOO_CONFIG_DIR.glob("*.yml")) == sorted(METHODS) == sorted(AUX_TASK_PRESETS)
+    legacy = {name for name in AUX_TASK_PRESETS if name.startswith("legacy_")}  # presets, not methods
+    assert sorted(path.stem for path in ZOO_CONFIG_DIR.glob("*.yml")) == sorted(METHODS) == sorted(set(AUX_TASK_PRESETS) - legacy)
     for method in METHODS:
         entries = yaml.safe_load(method_config_path(method).read_text())
         assert set(entries) == set(ENV_IDS)
@@ -152,7 +153,7 @@ def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys, tmp_path)
     assert main(["train", "--env", "VisNav-Real-v0", "-n", "20", "-f", str(tmp_path), "-params", *TINY_LEARNER,
                  "replay_buffer_sise:60", "--env-kwargs", *zoo_env_kwargs(room_dataset)]) == 2
     assert ("unknown aux_a2c hyperparameter(s) ['replay_buffer_sise'] (replay_buffer_sise: did you mean "
-            "replay_buffer_size?); it takes aux_tasks," in capsys.readouterr().err)
+            "replay_buffer_size?); it takes aux_options, aux_tasks," in capsys.readouterr().err)
     assert main(["train", "--method", "ours", "-conf", "mine.yml"]) == 2
     assert "not both" in capsys.readouterr().err
     assert main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--env-kwargs", "{bad"]) == 2
