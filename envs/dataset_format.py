@@ -163,6 +163,14 @@ def _check_layout(file: h5py.File, path: Path, group: str) -> None:
             )
     if images.dtype != np.uint8 or ("augmented_images" in expected and expected["augmented_images"][1].dtype != np.uint8):
         raise DatasetFormatError(path, f"'{group}' images must be uint8 RGB, got {images.dtype}.")
+    if height != width:
+        raise DatasetFormatError(path, f"group {group!r} holds {height}x{width} images; the environments show square "
+                                       "images (side R, `resolution=R`): resize them to a square group such as '84x84'.")
+    depth_dtype = depths.dtype
+    if not (np.issubdtype(depth_dtype, np.floating) or (np.issubdtype(depth_dtype, np.unsignedinteger)
+                                                        and depth_dtype.itemsize >= 2)):
+        raise DatasetFormatError(path, f"'{group}/depths' are {depth_dtype}; depths must be uint16 or wider unsigned "
+                                       "integers (millimetres, A2C-VN's) or floats (metres).")
     units = file.attrs.get("depth_units")
     if units is not None and str(units) not in DEPTH_UNITS:
         raise DatasetFormatError(path, f"attribute depth_units={units!r} is not one of {sorted(DEPTH_UNITS)}.")
@@ -175,6 +183,34 @@ def _check_grid(grid: np.ndarray, n_images: int, path: Path) -> None:
         )
     if not (grid >= 0).any(axis=-1).all(axis=-1).any():
         raise DatasetFormatError(path, "no grid cell has images for all 4 headings, so no cell is usable.")
+
+
+def _check_geometry(path: Path, grid: np.ndarray, positions: np.ndarray, cell_size: float, origin: object) -> None:
+    """Refuse a cell size, origin or used image position that would place the cells nowhere."""
+    if not (np.isfinite(cell_size) and cell_size > 0):
+        raise DatasetFormatError(path, f"attribute cell_size={cell_size!r} must be a finite number of metres > 0 "
+                                       f"(A2C-VN's grid: {CELL_SIZE}); at 0 every cell would be the goal's.")
+    if origin is not None:
+        values = np.asarray(origin, dtype=np.float64).ravel()
+        if values.shape != (2,) or not np.isfinite(values).all():
+            raise DatasetFormatError(path, f"attribute origin={origin!r} must be two finite numbers (x, y) in metres.")
+    else:
+        used = np.unique(grid[grid >= 0])
+        bad = used[~np.isfinite(positions[used, 3:5]).all(axis=1)]
+        if bad.size:
+            raise DatasetFormatError(path, f"'positions' has non-finite map coordinates for {bad.size} image(s) the grid "
+                                           f"uses (first: image {bad[0]}); without an 'origin' attribute they place the "
+                                           "grid. Fix those rows, or store an 'origin' attribute.")
+
+
+def _check_depths(path: Path, key: str, depths: np.ndarray) -> None:
+    """Refuse NaN, infinite or negative depths: they would be regression targets and observations."""
+    if np.issubdtype(depths.dtype, np.floating):
+        bad = ~np.isfinite(depths) | (depths < 0)
+        if bad.any():
+            first = int(np.flatnonzero(bad.reshape(len(depths), -1).any(axis=1))[0])
+            raise DatasetFormatError(path, f"'{key}' holds {int(bad.sum())} NaN, infinite or negative values (first in "
+                                           f"image {first}); depths must be >= 0, with 0 for no reading.")
 
 
 def _estimate_origin(grid: np.ndarray, positions: np.ndarray, cell_size: float) -> tuple[float, float]:
@@ -216,12 +252,15 @@ def load_dataset(
         _check_grid(grid, len(positions), path)
         cell_size = float(file.attrs.get("cell_size", CELL_SIZE))
         origin = file.attrs.get("origin")
+        _check_geometry(path, grid, positions, cell_size, origin)
+        depths = file[f"{group}/depths"][()]
+        _check_depths(path, f"{group}/depths", depths)
         dataset = NavDataset(
             path=path,
             grid=grid,
             positions=positions,
             images=file[f"{group}/images"][()],
-            depths=file[f"{group}/depths"][()],
+            depths=depths,
             depth_scale=_depth_scale(file, file[f"{group}/depths"].dtype),
             cell_size=cell_size,
             origin=tuple(float(v) for v in origin) if origin is not None else _estimate_origin(grid, positions, cell_size),

@@ -174,7 +174,26 @@ MALFORMED = {
                    f.create_dataset("84x84/augmented_depths", data=np.zeros((len(f["positions"]), 3, 84, 84), np.uint16))],
         "'84x84/augmented_depths' has shape"),
     "unknown depth units": (lambda f: f.attrs.__setitem__("depth_units", "feet"), "depth_units='feet'"),
+    "images not square": (lambda f: [f.move("84x84", "84x40"), replace("84x40/images", f["84x40/images"][:, :, :40])(f),
+                                     replace("84x40/depths", f["84x40/depths"][:, :, :40])(f)],
+                          "group '84x40' holds 84x40 images; the environments show square images"),
+    "depths int8": (lambda f: replace("84x84/depths", f["84x84/depths"][()].astype(np.int8))(f),
+                    "depths must be uint16 or wider unsigned integers (millimetres, A2C-VN's) or floats (metres)"),
+    "depths NaN": (lambda f: replace("84x84/depths", _with(f["84x84/depths"][()].astype(np.float32), (3, 5, 5), np.nan))(f),
+                   "'84x84/depths' holds 1 NaN, infinite or negative values (first in image 3)"),
+    "depths negative": (lambda f: replace("84x84/depths", _with(f["84x84/depths"][()].astype(np.float32), (0, 0, 0), -1.0))(f),
+                        "depths must be >= 0, with 0 for no reading"),
+    "cell size 0": (lambda f: f.attrs.__setitem__("cell_size", 0.0), "cell_size=0.0 must be a finite number of metres > 0"),
+    "cell size NaN": (lambda f: f.attrs.__setitem__("cell_size", np.nan), "cell_size=nan must be a finite number"),
+    "origin NaN": (lambda f: f.attrs.__setitem__("origin", [0.0, np.nan]), "must be two finite numbers (x, y) in metres"),
+    "positions NaN": (lambda f: f["positions"].__setitem__((int(f["grid"][0, 0, 0, 0]), 3), np.nan),
+                      "'positions' has non-finite map coordinates for 1 image(s) the grid uses"),
 }
+
+
+def _with(array: np.ndarray, index: tuple, value: float) -> np.ndarray:
+    array[index] = value
+    return array
 
 
 @pytest.mark.parametrize("case", sorted(MALFORMED))
