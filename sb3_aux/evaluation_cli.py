@@ -99,6 +99,8 @@ def run_evaluate(args: argparse.Namespace) -> int:
         raise ValueError(f"-n must be at least 1, got {args.n_episodes}")
     if args.n_envs < 1:
         raise ValueError(f"--n-envs must be at least 1, got {args.n_envs}")
+    if args.seed < 0:  # numpy's seeding would refuse it only after the environments are built
+        raise ValueError(f"--seed must be at least 0 (episode k resets with seed + k), got {args.seed}")
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     if args.env not in gym.registry:
         raise ValueError(f"unknown environment id {args.env!r}; sb3-aux registers VisNav-House-v0 and VisNav-Real-v0")

@@ -162,6 +162,8 @@ def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys, tmp_path)
     assert "VisNav-Real-v0" in capsys.readouterr().err
     assert main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--n-envs", "0"]) == 2
     assert "--n-envs must be at least 1" in capsys.readouterr().err
+    assert main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--seed", "-3"]) == 2
+    assert "--seed must be at least 0 (episode k resets with seed + k), got -3" in capsys.readouterr().err
     assert main(["evaluate", "--env", "VisNav-Real-v0", "--model", "missing.zip", "--env-kwargs", json.dumps(room_env_kwargs(room_dataset))]) == 2
     assert "no such file" in capsys.readouterr().err
     with pytest.raises(SystemExit):
