@@ -59,11 +59,50 @@ DEFAULT_METHOD = "ours"
 """The paper's full method, trained when neither --method nor -conf is given."""
 
 
+KEY_VALUE_FLAGS = ("-params", "--hyperparams", "--env-kwargs", "--eval-env-kwargs")
+"""rl-zoo3's flags of ``KEY:VALUE`` pairs, whose VALUE it evaluates as Python."""
+FRAMES_FLAGS = ("-n", "--n-timesteps")
+
+
+def check_zoo_flags(extra_args: Sequence[str]) -> None:
+    """Refuse the rl-zoo3 flag values that would end in a traceback inside rl-zoo3 or train
+    something else without a word: a VALUE that is not a Python expression (``augment:no``) and a
+    frame count below 1 (rl-zoo3 saves an untrained model).
+
+    :raises ValueError: naming the flag, the pair and the fix
+    """
+    import rl_zoo3.utils
+
+    flag = None
+    for index, arg in enumerate(extra_args):
+        if arg in FRAMES_FLAGS and index + 1 < len(extra_args):
+            value = extra_args[index + 1]
+            if value.lstrip("-").isdigit() and int(value) < 1 and int(value) != -1:  # -1: rl-zoo3's "from the file"
+                raise ValueError(f"{arg} {value}: the frames to train must be at least 1 (or leave {arg} out for the file's n_timesteps)")
+        if arg.startswith("-"):
+            flag = arg if arg in KEY_VALUE_FLAGS else None
+            continue
+        if flag is None:
+            continue
+        key, separator, value = arg.partition(":")
+        try:
+            if not separator:
+                raise SyntaxError("no ':'")
+            eval(value, dict(vars(rl_zoo3.utils)))  # what rl-zoo3's StoreDict does with it, in its module's names
+        except (SyntaxError, NameError) as error:
+            raise ValueError(
+                f"{flag} {arg}: rl-zoo3 reads KEY:VALUE with VALUE a Python value, and {value!r} is not one ({error}); "
+                f"write e.g. {key or 'key'}:False, {key or 'key'}:0.5 or {key or 'key'}:'text' (quote text in the shell: "
+                f"\"{key or 'key'}:'text'\")"
+            ) from None
+
+
 def train_argv(method: str | None, extra_args: Sequence[str]) -> list[str]:
     """rl-zoo3 ``train`` arguments: ``--algo aux_a2c``, the method's file, then the user's flags
     (later flags win in argparse, so a user's own ``--algo`` still applies)."""
     from sb3_aux.zoo import ALGO_NAME, method_config_path
 
+    check_zoo_flags(extra_args)
     argv = ["--algo", ALGO_NAME]
     if _has_flag(extra_args, TRAIN_CONFIG_FLAGS):
         if method is not None:

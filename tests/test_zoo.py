@@ -154,6 +154,13 @@ def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys, tmp_path)
                  "replay_buffer_sise:60", "--env-kwargs", *zoo_env_kwargs(room_dataset)]) == 2
     assert ("unknown aux_a2c hyperparameter(s) ['replay_buffer_sise'] (replay_buffer_sise: did you mean "
             "replay_buffer_size?); it takes aux_options, aux_tasks," in capsys.readouterr().err)
+    assert main(["train", "--env", "VisNav-Real-v0", "-n", "-5"]) == 2
+    assert "-n -5: the frames to train must be at least 1" in capsys.readouterr().err
+    assert main(["train", "--env", "VisNav-Real-v0", "--env-kwargs", "augment:no"]) == 2
+    assert ("--env-kwargs augment:no: rl-zoo3 reads KEY:VALUE with VALUE a Python value, and 'no' is not one"
+            in capsys.readouterr().err)
+    assert main(["train", "--env", "VisNav-Real-v0", "-params", "ent_coef=0.01"]) == 2
+    assert "-params ent_coef=0.01: rl-zoo3 reads KEY:VALUE" in capsys.readouterr().err
     assert main(["train", "--method", "ours", "-conf", "mine.yml"]) == 2
     assert "not both" in capsys.readouterr().err
     assert main(["evaluate", "--env", "VisNav-Real-v0", "--agent", "random", "--env-kwargs", "{bad"]) == 2
