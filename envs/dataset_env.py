@@ -214,6 +214,11 @@ class DatasetNavEnv(LatticeNavEnv):
         for name, value in (("augment", augment), ("distinct_goals", distinct_goals)):
             if not isinstance(value, (bool, np.bool_)):  # "no" or "False" from a command line is truthy
                 raise ValueError(f"{name} must be True or False, got {value!r}.")
+        if verbose not in (0, 1) or isinstance(verbose, float):
+            raise ValueError(f"verbose must be 0 (silent) or 1 (name the dataset used), got {verbose!r}.")
+        if dataset_path is not None and not isinstance(dataset_path, (str, os.PathLike)):
+            raise TypeError(f"dataset_path must be a path (str or os.PathLike) of a compiled .hdf5 file, or None for "
+                            f"the bundled dataset; got {dataset_path!r}.")
         if dataset_path is None:
             dataset_path = default_dataset_path(resolution=self.resolution)
         path = Path(dataset_path).expanduser().resolve()

@@ -191,6 +191,14 @@ def test_switches_take_booleans_only(a2cvn_file, name):
             DatasetNavEnv(a2cvn_file, verbose=0, **{name: bad})
 
 
+def test_dataset_path_and_verbose_of_the_wrong_kind_are_named(a2cvn_file):
+    with pytest.raises(TypeError, match="dataset_path must be a path .* or None for the bundled dataset; got 5"):
+        DatasetNavEnv(5, verbose=0)
+    for bad in ("yes", 2, 1.0):
+        with pytest.raises(ValueError, match=f"verbose must be 0 \\(silent\\) or 1 \\(name the dataset used\\), got {bad!r}"):
+            DatasetNavEnv(a2cvn_file, verbose=bad)
+
+
 def test_turn_reward_charges_every_turn_as_a2c_vns_environment_does(a2cvn_file):
     """A2C-VN's reward (its _move reports every turn as a collision): -0.01 per turn and per blocked
     move, 0 for a free move and for a wrong terminate, 1 for a success."""
