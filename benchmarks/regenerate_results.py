@@ -8,7 +8,7 @@ The sections run in the order their runs must be trained in. From scratch, each 
 under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call per group of
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
-That is 148 runs of 300k-1M frames, about 162 core-hours on this project's CPU machines by the run
+That is 150 runs of 300k-1M frames, about 165 core-hours on this project's CPU machines by the run
 times RESULTS.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
 (RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
@@ -96,6 +96,14 @@ REAL_TAU01_1M_BLOCKED_MOVE_COST = (*REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, "--c
 """REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION with A2C-VN's -0.01 per blocked move from the first frame."""
 REAL_TAU01_1M_HALF_RATE = (*REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, "--hyperparams", "learning_rate:0.00035")
 """REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION at half Table 1's learning rate (7e-4)."""
+
+
+def attention_scale(reduction: str) -> tuple[str, ...]:
+    """REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION for Ours (docs/FIDELITY.md's presets) with Eq. 8's norms
+    taken as ``reduction`` ("sum": the paper's; "mean": sb3-aux's before) and the gradient shares on
+    the shared first conv logged every 100 updates."""
+    return (*REAL_TAU01_1M_DISTINCT_NO_AUGMENTATION, "--method-hyperparams", "ours",
+            f"aux_options:{{'attention_reconstruction': {{'reduction': '{reduction}'}}}}", "gradient_share_interval:100")
 
 
 def real_gate_fine_tune(start: float, source_suffix: str, source_frames: int, augmented: bool = False,
@@ -366,6 +374,9 @@ SECTIONS = (
     # PAAC at half the learning rate on the two seeds that collapsed at 700k-750k frames.
     real_tau01_section("realtau01-paac-halflr", REAL_TAU01_1M_HALF_RATE, seeds=(4, 5), methods=("paac",),
                        groups=one_run_each(("paac",), (4, 5))),
+    # Issue 51: Eq. 8's two scales on today's Ours, a seed of each at a time.
+    *(Section(f"fidelity-scale-{reduction}", "runs/fidelity", ("ours",), (1,), attention_scale(reduction),
+              records="docs/results/runs/fidelity") for reduction in ("sum", "mean")),
 )
 
 
