@@ -197,7 +197,7 @@ class AuxA2C(A2C):
     :param aux_weights: ``{task_name: w}`` replacing some weights of ``aux_tasks``, e.g. a preset
         with one weight changed: ``aux_tasks="ours", aux_weights={"depth_prediction": 0.2}``
     :param aux_options: ``{task_name: {option: value}}`` replacing some options of ``aux_tasks``, e.g.
-        ``{"attention_reconstruction": {"reduction": "mean"}}``
+        ``{"attention_reconstruction": {"reduction": "sum"}}``
     :param replay_buffer_size: replay rows kept per environment
     :param replay_batch_size: replay sequences per batch (the shared batch, each own-sampled batch)
     :param replay_batching: ``"shared"``: the replay tasks without their own sampling share one

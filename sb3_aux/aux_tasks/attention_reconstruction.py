@@ -47,7 +47,7 @@ class AttentionLossTerms(NamedTuple):
 
 
 def attention_loss_terms(
-    reconstructed: th.Tensor, autoencoded: th.Tensor, goal: th.Tensor, psi_goal: th.Tensor, reduction: str = "sum"
+    reconstructed: th.Tensor, autoencoded: th.Tensor, goal: th.Tensor, psi_goal: th.Tensor, reduction: str
 ) -> AttentionLossTerms:
     """Eq. 8's terms for N rows; images (N, 3, s, s) in [0, 1], ``psi_goal`` (N, 1, h, w).
 
@@ -78,14 +78,17 @@ class AttentionReconstruction(AuxTask):
     per-element mean against the goal pooled to ``size``.
 
     :param lambda_m: weight of the mask's L1 penalty (the paper gives no value; ours, docs/FIDELITY.md)
-    :param reduction: ``"sum"`` (the paper's norms) or ``"mean"`` (:data:`REDUCTIONS`)
+    :param reduction: ``"mean"`` (the default) or ``"sum"`` (the paper's norms; :data:`REDUCTIONS`). The
+        sums make this task's gradient on the shared first conv thousands of times the actor-critic
+        loss's, so that the gradient clip shrinks every step 60-200 fold: on the dataset Ours then took
+        twice the frames to a success rate of 0.5 and did not reach 0.8 in 1M (docs/FIDELITY.md)
     :param size: side of the decoded goal; by default the goal's side pooled 4x4 (21 at 84 px)
     :param hidden_channels: channels of the decoder's intermediate maps
     """
 
     data_source = DataSource.ROLLOUT
 
-    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, reduction: str = "sum", size: int | None = None,
+    def __init__(self, context: AuxTaskContext, lambda_m: float = 0.01, reduction: str = "mean", size: int | None = None,
                  hidden_channels: int = 8):
         super().__init__(context)
         check_number("lambda_m", lambda_m, 0)

@@ -181,8 +181,7 @@ AUX_TASK_PRESETS: dict[str, AuxTaskConfig] = {
     # prediction on the stored (timeout-bootstrapped) rewards, the attention loss as per-element means.
     "legacy_unreal": {**_UNREAL, "reward_prediction": {"weight": 1.0, "targets": "stored"}},
     "legacy_a2c_vn": {**_LEGACY_A2C_VN_TASKS, "reconstruction": {"weight": 0.1}},
-    "legacy_ours": {**_LEGACY_OURS_NO_ATT,
-                    "attention_reconstruction": {"weight": 0.01, "reduction": "mean"}},
+    "legacy_ours": {**_LEGACY_OURS_NO_ATT, "attention_reconstruction": {"weight": 0.01, "reduction": "mean"}},
     "legacy_ours_no_att": _LEGACY_OURS_NO_ATT,
     "legacy_ours_no_att_dyn": _LEGACY_A2C_VN_TASKS,
 }
@@ -213,7 +212,7 @@ def resolve_aux_tasks(
     :param aux_weights: ``{name: w}`` replacing the weights of some of ``aux_tasks``' tasks, so that a
         preset can be kept with one weight changed (``"ours"``, ``{"depth_prediction": 0.2}``)
     :param aux_options: ``{name: {option: value}}`` replacing options of some of ``aux_tasks``' tasks
-        (``"ours"``, ``{"attention_reconstruction": {"reduction": "mean"}}``)
+        (``"ours"``, ``{"attention_reconstruction": {"reduction": "sum"}}``)
     :raises ValueError: for an unknown preset, task name or option, a bad weight, or a weight or
         options for a task ``aux_tasks`` lacks; the message lists what is registered or configured.
     """
