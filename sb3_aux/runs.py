@@ -7,7 +7,8 @@ Layout (rl-zoo3's ``-f`` layout, one ``-f`` folder per *label*)::
 
     <log_root>/<label>/aux_a2c/<env>_<id>/        one run (rl-zoo3 numbers them 1, 2, ...)
         <env>.zip                                 the trained model
-        0.monitor.csv ... <n_envs - 1>.monitor.csv  SB3 Monitor: one file per training env
+        0.monitor.csv ... <n_envs - 1>.monitor.csv  SB3 Monitor: one file per training env (an
+                                                  archive's copy: <i>.monitor.csv.gz)
         <env>/args.yml, config.yml, command.txt   rl-zoo3: flags (seed, -n, -i, ...), hyperparameters
         train.log                                 the command and its output (runs made by train_run)
         evaluation_*.csv                          cached evaluations (benchmarks/reproduce_paper.py)
@@ -35,6 +36,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gzip
 import hashlib
 import io
 import json
@@ -52,10 +54,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import yaml
-from stable_baselines3.common.monitor import get_monitor_files
 
 from sb3_aux.cli import main as sb3_aux_main
-from sb3_aux.common.files import atomic_copy, atomic_write_text
+from sb3_aux.common.files import atomic_copy, atomic_path, atomic_write_text
 from sb3_aux.evaluation import METRIC_NAMES, NavigationMetrics, evaluate_navigation
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS, load_model, reference_agent
 from sb3_aux.zoo import method_config_path
@@ -255,11 +256,36 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
     elif destination.exists():
         destination = folder / f"{run.env_id}_{max(copy.run_id for copy in archived.values()) + 1}"
     # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record, and the
-    # checkpoints, whose cached evaluations are kept.
-    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock")
+    # checkpoints, whose cached evaluations are kept; plain monitor files: kept gzip-compressed below.
+    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock", "*.monitor.csv")
     shutil.copytree(run.path, destination, ignore=ignored, dirs_exist_ok=True, copy_function=atomic_copy)
+    for monitor in run.path.glob("*.monitor.csv"):
+        compress_monitor_file(monitor, destination / f"{monitor.name}.gz")
+        (destination / monitor.name).unlink(missing_ok=True)  # an earlier, uncompressed copy
     atomic_write_text(destination / MODEL_RECORD, json.dumps(record, indent=2) + "\n")
     return Run.load(destination)
+
+
+def compress_monitor_file(source: Path, destination: Path) -> None:
+    """gzip a monitor file (a fifth of its size) atomically; no name or time in the gzip header, so
+    archiving the same file again gives the same bytes."""
+    with atomic_path(destination) as temporary, temporary.open("wb") as raw, \
+            gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as compressed:
+        compressed.write(source.read_bytes())
+
+
+def monitor_files(path: Path) -> list[Path]:
+    """A run's monitor files: SB3's ``<i>.monitor.csv``, or an archive's ``<i>.monitor.csv.gz``.
+
+    :raises ValueError: both forms of one environment's file are there (its episodes would count twice)
+    """
+    files = sorted([*path.glob("*.monitor.csv"), *path.glob("*.monitor.csv.gz")])
+    envs = [file.name.split(".")[0] for file in files]
+    twice = sorted({env for env in envs if envs.count(env) > 1})
+    if twice:
+        raise ValueError(f"{path} holds environment {', '.join(twice)}'s monitor file both plain and gzip-compressed; "
+                         "keep one of each")
+    return files
 
 
 def _model_record(run: Run) -> dict[str, Any] | None:
@@ -409,12 +435,12 @@ def load_episodes(run: Run | str | Path) -> pd.DataFrame:
     (the monitor's ``is_success`` column where it logs one, else reward > 0).
     """
     path = run.path if isinstance(run, Run) else Path(run)
-    files = get_monitor_files(str(path))
+    files = monitor_files(path)
     if not files:
-        raise FileNotFoundError(f"no *.monitor.csv in {path}")
+        raise FileNotFoundError(f"no *.monitor.csv (or archived *.monitor.csv.gz) in {path}")
     tables = []
     for file in files:
-        monitor = pd.read_csv(file, skiprows=1)  # line 1: Monitor's JSON header
+        monitor = pd.read_csv(file, skiprows=1)  # line 1: Monitor's JSON header; pandas reads .gz as well
         tables.append(pd.DataFrame({
             "frames": monitor["l"].cumsum() * len(files),
             "env": int(Path(file).name.split(".")[0]),

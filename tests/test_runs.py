@@ -4,12 +4,13 @@
 from __future__ import annotations
 
 import dataclasses
+import gzip
 import hashlib
 import importlib.util
 import json
-import pathlib
 import math
 import multiprocessing
+import pathlib
 import re
 import shutil
 import time
@@ -393,6 +394,17 @@ def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, 
     assert archived.finished and archived.trained_frames == FRAMES and archived.hyperparams == hyperparams
     pd.testing.assert_frame_equal(runs.load_episodes(archived), runs.load_episodes(first))
     assert (archived.path / "train.log").read_text() == (first.path / "train.log").read_text()
+    # The monitor files are kept gzip-compressed, the same bytes each time they are archived.
+    assert not list(archived.path.glob("*.monitor.csv"))
+    compressed = sorted(archived.path.glob("*.monitor.csv.gz"))
+    assert [path.name for path in compressed] == ["0.monitor.csv.gz", "1.monitor.csv.gz"]
+    assert gzip.decompress(compressed[0].read_bytes()) == (first.path / "0.monitor.csv").read_bytes()
+    again = runs.archive_run(first, tmp_path / "archive-2")
+    assert (again.path / "0.monitor.csv.gz").read_bytes() == compressed[0].read_bytes()
+    shutil.copyfile(first.path / "0.monitor.csv", archived.path / "0.monitor.csv")
+    with pytest.raises(ValueError, match="environment 0's monitor file both plain and gzip-compressed"):
+        runs.load_episodes(archived)
+    (archived.path / "0.monitor.csv").unlink()
 
     # Reports load it as a finished run of the same settings rather than retraining it ...
     spec = runs.RunSpec("ours", REAL, 1, FRAMES, hyperparams=hyperparams, env_kwargs=room_env_kwargs(room_dataset))
