@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections import OrderedDict
+from typing import Any
 
 import numpy as np
 
@@ -126,6 +127,18 @@ class HouseNavEnv(LatticeNavEnv):
             split = HOUSE_SPLITS[self.house_split]
             self.load_house(int(self.np_random.integers(split.start, split.stop)))
         self._episodes_in_house += 1
+
+    def get_state(self) -> dict[str, Any]:
+        """The lattice episode's state (:meth:`LatticeNavEnv.get_state`), the house it runs in and how
+        many episodes that house has served."""
+        return {**super().get_state(), "house": None if self.layout is None else self.layout.seed,
+                "episodes_in_house": self._episodes_in_house}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        if state["house"] is not None and (self.layout is None or self.layout.seed != state["house"]):
+            self.load_house(state["house"])  # before the episode, whose distances are the house's
+        super().set_state(state)
+        self._episodes_in_house = state["episodes_in_house"]
 
     def render_camera(self, x: float, y: float, yaw: float) -> tuple[np.ndarray, np.ndarray]:
         """Any camera pose (x, y m; yaw rad): RGB (H, W, 3) uint8 and depth (H, W) float32 m."""

@@ -208,6 +208,41 @@ class LatticeNavEnv(gym.Env):
         self._distance_cache[goal_state] = table
         return table
 
+    def get_state(self) -> dict[str, Any]:
+        """The episode under way, the curriculum bound and the random generator: what a resume
+        checkpoint carries (:mod:`sb3_aux.common.resume`) so that the next steps are those an
+        uninterrupted run would take."""
+        generator = self._np_random
+        state: dict[str, Any] = {
+            "np_random": None if generator is None else generator.bit_generator.state,
+            "np_random_seed": self._np_random_seed,
+            "complexity": self.complexity,
+        }
+        if hasattr(self, "goal_state"):  # reset at least once
+            state.update(goal_state=self.goal_state, state=self.state, traveled_distance=self.traveled_distance,
+                         trajectory=list(self.trajectory), goal_image=self._goal_image,
+                         current_image=getattr(self, "_current_image", None))
+        return state
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Continue from :meth:`get_state` of an environment of the same world."""
+        if state["np_random"] is None:
+            self._np_random = None
+        else:
+            generator = getattr(np.random, state["np_random"]["bit_generator"])()
+            generator.state = state["np_random"]
+            self._np_random = np.random.Generator(generator)
+        self._np_random_seed = state["np_random_seed"]
+        self.complexity = state["complexity"]
+        if "goal_state" in state:
+            self.goal_state, self.state = state["goal_state"], state["state"]
+            self._goal_distances = self.goal_distances(self.goal_state).moves
+            self.traveled_distance = state["traveled_distance"]
+            self.trajectory = list(state["trajectory"])
+            self._goal_image = state["goal_image"]
+            if state["current_image"] is not None:
+                self._current_image = state["current_image"]
+
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._begin_episode(reseeded=seed is not None)

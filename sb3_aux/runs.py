@@ -14,6 +14,7 @@ Layout (rl-zoo3's ``-f`` layout, one ``-f`` folder per *label*)::
         evaluation_*.csv                          cached evaluations (benchmarks/reproduce_paper.py)
         model.json                                an archived run's stand-in for <env>.zip (archive_run)
         rl_model_<frames>_steps.zip               checkpoints (rl-zoo3's --save-freq, SB3's CheckpointCallback)
+        resume/<frames>/                          the latest resume checkpoint of an unfinished run
     <log_root>/<label>/tensorboard/<env>/AuxA2C_<n>/   TensorBoard (-tb), numbered like the runs
 
 A label is a method name (``ours``, ``paac``, ...) or any experiment name (``ours-finetuned``);
@@ -49,6 +50,7 @@ from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import filelock
 import gymnasium as gym
 import matplotlib.pyplot as plt
 import numpy as np
@@ -56,10 +58,11 @@ import pandas as pd
 import yaml
 
 from sb3_aux.cli import main as sb3_aux_main
+from sb3_aux.common import resume
 from sb3_aux.common.files import atomic_copy, atomic_path, atomic_write_text
 from sb3_aux.evaluation import METRIC_NAMES, NavigationMetrics, evaluate_navigation
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS, load_model, reference_agent
-from sb3_aux.zoo import method_config_path
+from sb3_aux.zoo import TRAINING_LOCK, method_config_path
 
 METHOD_TITLES = {
     "paac": "PAAC",
@@ -255,9 +258,10 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
         destination = same_model[0]
     elif destination.exists():
         destination = folder / f"{run.env_id}_{max(copy.run_id for copy in archived.values()) + 1}"
-    # Lock files: cached evaluations being written right now; .zip: the model, replaced by its record, and the
-    # checkpoints, whose cached evaluations are kept; plain monitor files: kept gzip-compressed below.
-    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock", "*.monitor.csv")
+    # Lock files: cached evaluations being written right now, the training lock; .zip: the model, replaced by its record, and the
+    # checkpoints, whose cached evaluations are kept; plain monitor files: kept gzip-compressed below; resume/: a
+    # resume checkpoint left by a finished run is a GB of replay.
+    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock", "*.monitor.csv", resume.RESUME_FOLDER)
     shutil.copytree(run.path, destination, ignore=ignored, dirs_exist_ok=True, copy_function=atomic_copy)
     for monitor in run.path.glob("*.monitor.csv"):
         compress_monitor_file(monitor, destination / f"{monitor.name}.gz")
@@ -395,36 +399,84 @@ def train_run(log_root: str | Path, spec: RunSpec) -> Run:
         before its budget (Ctrl-C, SIGTERM), so a caller never evaluates a half-trained model
     """
     argv = spec.argv(log_root)
-    command = shlex.join(["sb3-aux", *argv])
     before = {run.path for run in find_runs(Path(log_root), spec.label, spec.env_id)}
+    command, output = _run_sb3_aux(argv)
+    # Another trainer of the same label may have started runs meanwhile: ours is the new one of these settings.
+    new_runs = [run for run in find_runs(Path(log_root), spec.label, spec.env_id)
+                if run.path not in before and spec.matches(run)]
+    if len(new_runs) != 1:
+        raise RuntimeError(f"{command} made {len(new_runs)} new runs of these settings:\n{output[-4000:]}")
+    return _finished(new_runs[0], command, output)
+
+
+def _run_sb3_aux(argv: list[str]) -> tuple[str, str]:
+    """Run ``sb3-aux ARGV`` in this process; its command line and what it printed.
+
+    :raises RuntimeError: it failed (with the end of its output)
+    """
+    command = shlex.join(["sb3-aux", *argv])
     output = io.StringIO()
     try:
         with contextlib.redirect_stdout(output), contextlib.redirect_stderr(output):
             status = sb3_aux_main(argv)
     except (Exception, SystemExit) as error:  # SystemExit: rl-zoo3's argparse rejected a flag
         raise RuntimeError(f"{command} failed:\n{output.getvalue()[-4000:]}") from error
-    # Another trainer of the same label may have started runs meanwhile: ours is the new one of these settings.
-    new_runs = [run for run in find_runs(Path(log_root), spec.label, spec.env_id)
-                if run.path not in before and spec.matches(run)]
-    if status != 0 or len(new_runs) != 1:
-        found = f"; {len(new_runs)} new runs of these settings" if status == 0 else ""
-        raise RuntimeError(f"{command} failed (exit status {status}{found}):\n{output.getvalue()[-4000:]}")
-    run = new_runs[0]
-    atomic_write_text(run.path / "train.log", f"{command}\n\n{output.getvalue()}")
+    if status != 0:
+        raise RuntimeError(f"{command} failed (exit status {status}):\n{output.getvalue()[-4000:]}")
+    return command, output.getvalue()
+
+
+def _finished(run: Run, command: str, output: str) -> Run:
+    """``run`` after its command, with ``train.log`` written.
+
+    :raises RuntimeError: the command stopped before the run's budget
+    """
+    run = Run.load(run.path)
+    atomic_write_text(run.path / "train.log", f"{command}\n\n{output}")
     if not run.finished:  # Ctrl-C or SIGTERM: rl-zoo3 saves the model so far and returns as if done
         raise RuntimeError(f"{command} was stopped after {run.trained_frames} of {run.frames} frames; the model "
-                           f"trained so far is kept in {run.path} (delete that folder to train the run anew)")
+                           f"trained so far and the run's resume checkpoint are kept in {run.path}: train_or_load "
+                           "(or sb3-aux train --resume) continues it, or delete that folder to train the run anew")
     return run
+
+
+def resume_run(run: Run) -> Run:
+    """Continue an unfinished run from its resume checkpoint (``sb3-aux train --resume``), in this
+    process; its ``train.log`` then holds the resumed part's output (TensorBoard holds all of it).
+
+    :return: the finished run
+    :raises RuntimeError: the command failed or stopped early (e.g. another process trains the run)
+    """
+    checkpoint = resume.latest_checkpoint(run.path)
+    frames = resume.read_marker(checkpoint)["num_timesteps"] if checkpoint is not None else 0
+    command, output = _run_sb3_aux(["train", "--resume", str(run.path)])  # a finished run drops its checkpoint
+    return _finished(run, command, f"(resumed from {checkpoint} at {frames:,} frames; the output before it is not kept)\n{output}")
 
 
 def train_or_load(log_root: str | Path, spec: RunSpec) -> Run:
     """The newest finished run under ``log_root`` made with ``spec``'s settings (see
-    :meth:`RunSpec.made`) if one exists, else :func:`train_run`. Delete a run directory (or pick
-    another label) to retrain it."""
-    for run in reversed(find_runs(log_root, spec.label, spec.env_id)):
-        if spec.made(run):
+    :meth:`RunSpec.made`) if one exists; else the newest unfinished one with a resume checkpoint that
+    no process is training, continued (:func:`resume_run`); else :func:`train_run`. Delete a run
+    directory (or pick another label) to retrain it."""
+    candidates = [run for run in reversed(find_runs(log_root, spec.label, spec.env_id)) if spec.matches(run)]
+    for run in candidates:
+        if run.finished:
             return run
+    for run in candidates:
+        if resume.latest_checkpoint(run.path) is not None and not _being_trained(run):
+            return resume_run(run)
     return train_run(log_root, spec)
+
+
+def _being_trained(run: Run) -> bool:
+    """Whether a live process holds the run's training lock."""
+    lock = filelock.FileLock(run.path / TRAINING_LOCK)
+    try:
+        lock.acquire(timeout=0)
+    except filelock.Timeout:
+        return True
+    lock.release()
+    return False
 
 
 def load_episodes(run: Run | str | Path) -> pd.DataFrame:

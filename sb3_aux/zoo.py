@@ -19,9 +19,12 @@ from __future__ import annotations
 import difflib
 import importlib.resources
 import inspect
+import shutil
+import sys
 from pathlib import Path
 from typing import Any
 
+import filelock
 import optuna
 import rl_zoo3
 import rl_zoo3.train
@@ -31,6 +34,9 @@ from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 import sb3_aux  # noqa: F401  (registers the env ids for rl-zoo3's registry check)
 from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS, METHOD_PRESETS
+from sb3_aux.common import resume
+from sb3_aux.common.callbacks import DEFAULT_RESUME_CHECKPOINT_FRAMES, ResumeCheckpointCallback
+from sb3_aux.common.checks import check_count
 from sb3_aux.registration import ENVIRONMENTS
 
 ALGO_NAME = "aux_a2c"
@@ -45,6 +51,11 @@ METHODS = METHOD_PRESETS
 
 TUNED_AUX_TASKS = "ours"
 """The preset whose task weights ``-optimize`` samples (the paper's full method)."""
+
+RESUME_CHECKPOINT_KEY = "resume_checkpoint_frames"
+"""Hyperparameter-file key (also ``-params``): frames between resume checkpoints, 0 for none."""
+TRAINING_LOCK = ".training.lock"
+"""Held in a run's folder by the process training it, so that no second one resumes it meanwhile."""
 
 
 def method_config_path(method: str) -> Path:
@@ -104,10 +115,19 @@ class NavExperimentManager(ExperimentManager):
     environments keep rl-zoo3's choice.
     """
 
-    def __init__(self, args: Any, algo: str, env_id: str, *more: Any, **kwargs: Any) -> None:
+    def __init__(self, args: Any, algo: str, env_id: str, *more: Any, resume_from: Path | None = None, **kwargs: Any) -> None:
         super().__init__(args, algo, env_id, *more, **kwargs)
         if env_id in ENVIRONMENTS:
             self.deterministic_eval = False
+        self.train_argv = list(sys.argv[1:])  # what rl-zoo3 parsed: a checkpoint's way back to this run
+        self.resume_checkpoint_frames = DEFAULT_RESUME_CHECKPOINT_FRAMES
+        self.resume_from = resume_from
+        self._training_lock: filelock.BaseFileLock | None = None
+        if resume_from is not None:
+            # The run goes on in its own folder, from its checkpoint, appending to its monitor files.
+            run = resume_from.parent.parent
+            self.save_path, self.params_path = str(run), str(run / self.env_name)
+            self.trained_agent, self.continue_training = str(resume_from / "model.zip"), True
 
     def _preprocess_hyperparams(self, hyperparams: dict[str, Any]) -> tuple[dict[str, Any], Any, Any, Any]:
         """rl-zoo3's, then a check of what is left for ``AuxA2C(...)``: a misspelt key (in a file
@@ -115,7 +135,13 @@ class NavExperimentManager(ExperimentManager):
 
         :raises ValueError: naming the unknown keys, the nearest known ones and every accepted key
         """
+        if self.algo == ALGO_NAME and RESUME_CHECKPOINT_KEY in hyperparams:
+            frames = hyperparams.pop(RESUME_CHECKPOINT_KEY)
+            check_count(RESUME_CHECKPOINT_KEY, frames, minimum=0)
+            self.resume_checkpoint_frames = frames
         preprocessed = super()._preprocess_hyperparams(hyperparams)
+        if self.resume_from is not None:
+            self.monitor_kwargs = {**self.monitor_kwargs, "override_existing": False}
         if self.algo == ALGO_NAME:
             # rl-zoo3 builds the envs itself (n_envs and env_kwargs never get here; --vec-env picks the class).
             built_by_zoo = {"self", "env", "_init_setup_model", "n_envs", "env_kwargs", "vec_env_cls"}
@@ -127,6 +153,50 @@ class NavExperimentManager(ExperimentManager):
                 raise ValueError(f"unknown {ALGO_NAME} hyperparameter(s) {unknown}{hints}; it takes {', '.join(accepted)}, "
                                  "besides rl-zoo3's own (n_timesteps, n_envs, env_kwargs, callback, ...)")
         return preprocessed
+
+    def create_log_folder(self) -> None:
+        """rl-zoo3's, then this process takes the run's training lock (a resume checks it first)."""
+        super().create_log_folder()
+        self._training_lock = filelock.FileLock(Path(self.save_path) / TRAINING_LOCK)
+        try:
+            self._training_lock.acquire(timeout=0)
+        except filelock.Timeout:
+            raise ValueError(f"{self.save_path} is being trained by another process (it holds {TRAINING_LOCK}); "
+                             "wait for it to end, or stop it, before resuming the run") from None
+
+    def create_callbacks(self) -> None:
+        """rl-zoo3's, then (for aux_a2c, unless ``resume_checkpoint_frames`` is 0) a resume checkpoint
+        every ``resume_checkpoint_frames`` frames, carrying the other callbacks' states."""
+        super().create_callbacks()
+        if self.algo == ALGO_NAME and self.resume_checkpoint_frames and not self.optimize_hyperparameters:
+            self._resumed_callbacks = list(self.callbacks)
+            self.callbacks.append(ResumeCheckpointCallback(self.save_path, self.resume_checkpoint_frames,
+                                                           callbacks=self._resumed_callbacks,
+                                                           metadata={"argv": self.train_argv}))
+        else:
+            self._resumed_callbacks = list(self.callbacks)
+
+    def _load_pretrained_agent(self, hyperparams: dict[str, Any], env: Any) -> Any:
+        """rl-zoo3's ``-i``, or with ``resume_from`` the run's checkpoint: the model, its replay, its
+        environments' episodes, its callbacks' states and generators, and the frames it has left."""
+        if self.resume_from is None:
+            return super()._load_pretrained_agent(hyperparams, env)
+        print(f"Resuming {self.save_path} from {self.resume_from}")
+        options = {key: value for key, value in hyperparams.items() if key not in ("policy", "policy_kwargs")}
+        model = AuxA2C.load_checkpoint(self.resume_from, env, callbacks=self._resumed_callbacks, seed=self.seed,
+                                       tensorboard_log=self.tensorboard_log, verbose=self.verbose, device=self.device,
+                                       **options)
+        self.n_timesteps = model._total_timesteps - model.num_timesteps
+        return model
+
+    def save_trained_model(self, model: Any) -> None:
+        """rl-zoo3's; a run that trained its whole budget then drops its resume checkpoint (its replay
+        is a GB), and lets go of its training lock."""
+        super().save_trained_model(model)
+        if model.num_timesteps >= getattr(model, "_total_timesteps", float("inf")):
+            shutil.rmtree(Path(self.save_path) / resume.RESUME_FOLDER, ignore_errors=True)
+        if self._training_lock is not None:
+            self._training_lock.release()
 
 
 def register_aux_a2c() -> None:

@@ -13,6 +13,7 @@ import signal
 import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
 
 TRAIN_CONFIG_FLAGS = ("-conf", "--conf-file")
 """rl-zoo3's flag for a hyperparameter file (``--method`` picks one from ``zoo_configs/``)."""
@@ -29,6 +30,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     # method_config_path names the valid ones.
     train.add_argument("--method", help="paac, unreal, a2c_vn, ours (the default), ours_no_att or ours_no_att_dyn: "
                        "hyperparameters from zoo_configs/<method>.yml (or give rl-zoo3's -conf FILE)")
+    train.add_argument("--resume", metavar="RUN", help="continue the run in folder RUN (rl-zoo3's <log>/aux_a2c/<env>_<id>) "
+                       "from its latest resume checkpoint, exactly as if it had not stopped: its own flags, frame count, "
+                       "schedules, replay, episodes and logs (give no other flag)")
     train.set_defaults(handler=run_train, passes_extra_args=True)
 
     enjoy = subparsers.add_parser(
@@ -132,11 +136,42 @@ def sigterm_as_keyboard_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-def run_train(args: argparse.Namespace) -> int:
-    from rl_zoo3.train import train
+def resume_argv(run: str, method: str | None, extra_args: Sequence[str]) -> tuple[list[str], Path]:
+    """The rl-zoo3 arguments that made ``run`` and its latest resume checkpoint.
 
-    with sigterm_as_keyboard_interrupt():
-        return call_rl_zoo(train, "sb3-aux train", train_argv(args.method, args.extra_args))
+    :raises ValueError: other flags were given, or ``run`` has no complete checkpoint
+    """
+    from sb3_aux.common import resume
+
+    if method is not None or extra_args:
+        raise ValueError(f"--resume continues a run with the flags it was started with; give it alone (got also "
+                         f"{' '.join(([f'--method {method}'] if method else []) + list(extra_args))})")
+    checkpoint = resume.latest_checkpoint(run)
+    if checkpoint is None:
+        raise ValueError(f"{run} holds no complete resume checkpoint ({resume.RESUME_FOLDER}/<frames>/{resume.MARKER}): "
+                         "give the folder of a run sb3-aux train made (logs/aux_a2c/<env>_<id>); runs write one every "
+                         "resume_checkpoint_frames frames (250,000 by default)")
+    return list(resume.read_marker(checkpoint)["argv"]), Path(checkpoint)
+
+
+def run_train(args: argparse.Namespace) -> int:
+    import functools
+
+    import rl_zoo3.train
+
+    from sb3_aux.zoo import NavExperimentManager
+
+    if args.resume is None:
+        argv, manager = train_argv(args.method, args.extra_args), NavExperimentManager
+    else:
+        argv, checkpoint = resume_argv(args.resume, args.method, args.extra_args)
+        manager = functools.partial(NavExperimentManager, resume_from=checkpoint)
+    rl_zoo3.train.ExperimentManager = manager  # train() offers no other way to pass it
+    try:
+        with sigterm_as_keyboard_interrupt():
+            return call_rl_zoo(rl_zoo3.train.train, "sb3-aux train", argv)
+    finally:
+        rl_zoo3.train.ExperimentManager = NavExperimentManager
 
 
 def run_enjoy(args: argparse.Namespace) -> int:

@@ -117,6 +117,21 @@ class InterruptCallback(BaseCallback):
         return True
 
 
+class InterruptOnceCallback(InterruptCallback):
+    """:class:`InterruptCallback` the first time only: it leaves ``flag_file`` behind, and a run
+    (or a resumed one) that finds it goes on."""
+
+    def __init__(self, after_steps: int, flag_file: str):
+        super().__init__(after_steps)
+        self.flag_file = Path(flag_file)
+
+    def _on_step(self) -> bool:
+        if self.n_calls >= self.after_steps and not self.flag_file.exists():
+            self.flag_file.touch()
+            raise KeyboardInterrupt
+        return True
+
+
 class SiblingRunCallback(BaseCallback):
     """Lays out another run's folder, ``run_folder``, as this run starts training: what a second
     trainer of the same label does meanwhile."""

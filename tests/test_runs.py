@@ -279,6 +279,25 @@ def test_a_run_stopped_before_its_budget_is_an_error_not_a_result(room_dataset, 
     assert stopped.trained_frames == 6 and not stopped.finished  # the model so far is kept
 
 
+def test_train_or_load_resumes_a_stopped_run_where_it_stopped(room_dataset, tmp_path):  # noqa: F811
+    interrupted = tmp_path / "interrupted"
+    callback = {"aux_helpers.InterruptOnceCallback": {"after_steps": 40, "flag_file": str(interrupted)}}
+    spec = runs.RunSpec("ours", REAL, 1, FRAMES, hyperparams={**TINY, "resume_checkpoint_frames": 30, "callback": [callback]},
+                        env_kwargs=room_env_kwargs(room_dataset))
+    with pytest.raises(RuntimeError, match=f"was stopped after 80 of {FRAMES} frames.*train_or_load"):
+        runs.train_run(tmp_path / "stopped", spec)
+    (stopped,) = runs.find_runs(tmp_path / "stopped")
+    assert (stopped.path / "resume" / "60").is_dir()
+    resumed = runs.train_or_load(tmp_path / "stopped", spec)
+    assert resumed.path == stopped.path and resumed.finished
+    assert "resumed from" in (resumed.path / "train.log").read_text()
+    straight = runs.train_run(tmp_path / "straight", spec)  # the flag is there: not interrupted
+    assert th.equal(flat_parameters(AuxA2C.load(straight.model_path)), flat_parameters(AuxA2C.load(resumed.model_path)))
+    columns = ["env", "frames", "reward", "length", "success"]
+    pd.testing.assert_frame_equal(runs.load_episodes(resumed)[columns], runs.load_episodes(straight)[columns])
+    assert runs.train_or_load(tmp_path / "stopped", spec).path == resumed.path  # finished: loaded, not trained
+
+
 def flat_parameters(model: AuxA2C) -> th.Tensor:
     return th.cat([p.detach().flatten() for p in model.policy.parameters()])
 

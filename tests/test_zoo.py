@@ -113,7 +113,10 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
         "aux_weights:{'depth_prediction': 0.2}", "--env-kwargs", *zoo_env_kwargs(room_dataset),
     ]) == 0
     run = logs / "aux_a2c" / "VisNav-Real-v0_1"  # rl-zoo3's -f layout
-    assert {p.name for p in run.iterdir()} == {"0.monitor.csv", "1.monitor.csv", "VisNav-Real-v0", "VisNav-Real-v0.zip"}
+    # The training lock stays behind, released (deleting it could race a second trainer); the finished run has
+    # dropped its resume checkpoint.
+    assert {p.name for p in run.iterdir()} == {"0.monitor.csv", "1.monitor.csv", "VisNav-Real-v0", "VisNav-Real-v0.zip",
+                                               ".training.lock"}
     # rl-zoo3 dumps these as OrderedDicts; its own get_saved_hyperparams reads them with the unsafe loader.
     saved_args = yaml.unsafe_load((run / "VisNav-Real-v0" / "args.yml").read_text())
     assert saved_args["algo"] == ALGO_NAME and saved_args["conf_file"] == str(method_config_path("ours"))

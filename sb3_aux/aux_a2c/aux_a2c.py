@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import io
+import json
 import pathlib
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -16,6 +17,7 @@ from sb3_contrib.common.recurrent.type_aliases import RNNStates
 from stable_baselines3 import A2C
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import TensorBoardOutputFormat, configure
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_pkl, save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
@@ -32,7 +34,8 @@ from sb3_aux.aux_tasks.base import (
     resolve_aux_tasks,
 )
 from sb3_aux.common.checks import check_count, check_number
-from sb3_aux.common.files import atomic_path
+from sb3_aux.common import resume
+from sb3_aux.common.files import atomic_path, atomic_write_text
 from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
 
 SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
@@ -300,6 +303,7 @@ class AuxA2C(A2C):
         self.learning_starts = learning_starts
         self._last_lstm_states: RNNStates | None = None
         self.replay_buffer: SequenceReplayBuffer | None = None
+        self._continues_run = False  # set by load_checkpoint: the next learn() goes on with the run
         if _init_setup_model:
             self._setup_model()
 
@@ -541,12 +545,22 @@ class AuxA2C(A2C):
         callback: MaybeCallback = None,
         log_interval: int = 100,
         tb_log_name: str = "AuxA2C",
-        reset_num_timesteps: bool = True,
+        reset_num_timesteps: bool | None = None,
         progress_bar: bool = False,
     ) -> SelfAuxA2C:
         """Train ``total_timesteps`` frames (summed over environments); without it, the paper's
-        budget for the environment (:data:`PAPER_TRAINING_FRAMES`)."""
-        if total_timesteps is None:
+        budget for the environment (:data:`PAPER_TRAINING_FRAMES`), or right after
+        :meth:`load_checkpoint` the frames the run had left.
+
+        :param reset_num_timesteps: SB3's; None: False right after :meth:`load_checkpoint` (the run
+            goes on: its frame count, schedules, episode statistics and TensorBoard steps), else True
+        """
+        continues_run, self._continues_run = self._continues_run, False
+        if reset_num_timesteps is None:
+            reset_num_timesteps = not continues_run
+        if total_timesteps is None and continues_run:
+            total_timesteps = self._total_timesteps - self.num_timesteps
+        elif total_timesteps is None:
             assert self.env is not None, "learn() needs an environment"
             total_timesteps = paper_training_frames(self.env)
         return super().learn(
@@ -631,8 +645,90 @@ class AuxA2C(A2C):
             )
         return model
 
+    def save_checkpoint(self, path: str | pathlib.Path, callbacks: Sequence[BaseCallback] = (),
+                        metadata: dict[str, Any] | None = None) -> pathlib.Path:
+        """Write a resume checkpoint into the folder ``path``: what :meth:`load_checkpoint` needs to go
+        on exactly as an uninterrupted run would (the model with its optimizer, frame count and last
+        observations; the replay; the LSTM states; the environments' episodes under way and monitor
+        file lengths; the random generators; the TensorBoard folder; each callback's ``state_dict()``).
+        Call it between an update and the next rollout (a callback's ``on_rollout_start``); every file
+        is atomic and ``checkpoint.json``, written last, marks the folder complete (:mod:`sb3_aux.common.resume`).
+
+        :param callbacks: the callbacks of the ``learn`` call; those with ``state_dict()`` are saved
+        :param metadata: JSON-able values for ``checkpoint.json`` (e.g. the command that made the run)
+        :raises ValueError: the environments' state cannot be carried (subprocess environments, a
+            wrapper without ``get_state``)
+        """
+        folder = pathlib.Path(path)
+        state = {
+            "env": resume.env_states(self.env),
+            "lstm_states": self._last_lstm_states,
+            "rng": resume.rng_states(),
+            "tensorboard_dir": self.logger.dir if any(isinstance(output, TensorBoardOutputFormat)
+                                                      for output in self.logger.output_formats) else None,
+            "callbacks": [callback.state_dict() if hasattr(callback, "state_dict") else None for callback in callbacks],
+        }
+        folder.mkdir(parents=True, exist_ok=True)
+        self.save(folder / "model.zip")
+        if self.replay_buffer is not None:
+            self.save_replay_buffer(folder / "replay.pkl")
+        with atomic_path(folder / "state.pkl") as temporary:
+            save_to_pkl(temporary, state)
+        marker = {"num_timesteps": self.num_timesteps, "total_timesteps": self._total_timesteps, **(metadata or {})}
+        atomic_write_text(folder / resume.MARKER, json.dumps(marker, indent=1))
+        return folder
+
+    @classmethod
+    def load_checkpoint(
+        cls: type[SelfAuxA2C],
+        path: str | pathlib.Path,
+        env: VecEnv,
+        callbacks: Sequence[BaseCallback] = (),
+        device: th.device | str = "auto",
+        **kwargs: Any,
+    ) -> SelfAuxA2C:
+        """Continue a run from :meth:`save_checkpoint`'s folder: ``model.learn()`` (no budget) then trains
+        the frames it had left, bit for bit as the uninterrupted run on CPU.
+
+        :param env: environments built as the run's were (same id, kwargs, ``n_envs``, wrappers; a
+            ``Monitor`` with ``override_existing=False``, so that it appends to its files); their
+            episodes are put back where the checkpoint left them
+        :param callbacks: the callbacks the next ``learn`` gets, the same kinds in the same order as
+            saved: their ``state_dict`` is restored, and every callback's call count is set as if the
+            run had not stopped (a ``CheckpointCallback`` saves at the same frames)
+        :param kwargs: ``load``'s (they must not change the model)
+        :raises FileNotFoundError: ``path`` is no complete checkpoint
+        :raises ValueError: the environments or callbacks differ from the saved ones
+        """
+        folder = pathlib.Path(path)
+        resume.read_marker(folder)
+        state = load_from_pkl(folder / "state.pkl")
+        saved_callbacks = state["callbacks"]
+        if len(saved_callbacks) != len(callbacks) or any(
+                (saved is None) != (not hasattr(callback, "state_dict")) for saved, callback in zip(saved_callbacks, callbacks)):
+            raise ValueError(f"{folder} was saved with {len(saved_callbacks)} callbacks, of which those at "
+                             f"{[i for i, saved in enumerate(saved_callbacks) if saved is not None]} have a state; give "
+                             f"the same callbacks in the same order (got {[type(c).__name__ for c in callbacks]})")
+        resume.check_env_layout(env, state["env"])
+        model = cls.load(folder / "model.zip", env=env, device=device, force_reset=False, **kwargs)
+        if (folder / "replay.pkl").is_file():
+            model.load_replay_buffer(folder / "replay.pkl", truncate_last_traj=False)
+        resume.truncate_monitor_files(state["env"])
+        resume.restore_env_states(model.env, state["env"])
+        model.env._reset_seeds()  # load seeded the next reset; none is due: the episodes go on
+        model._last_lstm_states = RNNStates(*(tuple(tensor.to(model.device) for tensor in pair) for pair in state["lstm_states"]))
+        for callback, saved in zip(callbacks, saved_callbacks):
+            callback.n_calls = model.num_timesteps // model.n_envs
+            if saved is not None:
+                callback.load_state_dict(saved)
+        resume.restore_rng_states(state["rng"])
+        if state["tensorboard_dir"] is not None:  # the run's own folder, not the newest of its name
+            model.set_logger(configure(state["tensorboard_dir"], ["stdout", "tensorboard"] if model.verbose >= 1 else ["tensorboard"]))
+        model._continues_run = True
+        return model
+
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_last_lstm_states"]
+        return [*super()._excluded_save_params(), "_last_lstm_states", "_continues_run"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", "aux_tasks"], []

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from sb3_aux.common.checks import check_number
+from sb3_aux.common import resume
+from sb3_aux.common.checks import check_count, check_number
 
 
 def _apply_complexity(callback: BaseCallback, tau: float) -> None:
@@ -78,7 +82,8 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     ``curriculum/success_rate`` is the success rate of the episodes counted so far at the current
     tau.
 
-    The callback is not saved with the model: a resumed run starts again at ``start``.
+    The callback is not saved with the model (a run continued with ``-i`` starts again at
+    ``start``); a resume checkpoint carries its state (:meth:`state_dict`).
 
     :param start: complexity at the beginning, in (0, 1]
     :param end: the highest complexity, in [start, 1]
@@ -115,7 +120,20 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         self._counts: np.ndarray | None = None  # per env: does its current episode count?
 
     def _on_training_start(self) -> None:
-        self._counts = np.zeros(self.training_env.num_envs, dtype=bool)
+        if self._counts is None or len(self._counts) != self.training_env.num_envs:  # else restored by load_state_dict
+            self._counts = np.zeros(self.training_env.num_envs, dtype=bool)
+
+    def state_dict(self) -> dict[str, Any]:
+        """tau, the episodes counted at it, its rises, and which environments' episodes count."""
+        return {"tau": self.tau, "successes": list(self.successes), "raised_at": list(self.raised_at),
+                "counts": None if self._counts is None else self._counts.copy()}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.tau = state["tau"]
+        self.successes.clear()
+        self.successes.extend(state["successes"])
+        self.raised_at = list(state["raised_at"])
+        self._counts = None if state["counts"] is None else state["counts"].copy()
 
     def _on_rollout_start(self) -> None:
         if len(self.successes) == self.successes.maxlen and np.mean(self.successes) >= self.threshold and self.tau < self.end:
@@ -146,3 +164,48 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     def _on_rollout_end(self) -> None:
         if self.successes:
             self.logger.record("curriculum/success_rate", float(np.mean(self.successes)))
+
+
+DEFAULT_RESUME_CHECKPOINT_FRAMES = 250_000
+"""How often ``sb3-aux train`` writes a resume checkpoint (the rl-zoo3 key ``resume_checkpoint_frames``)."""
+
+
+class ResumeCheckpointCallback(BaseCallback):
+    """Writes a resume checkpoint of an :class:`~sb3_aux.aux_a2c.AuxA2C` run every ``save_freq`` frames,
+    into ``run_folder/resume/<frames>/``, and then deletes the older ones (one checkpoint, with the
+    replay, is kept). It saves between an update and the next rollout, the first time the frame count
+    has passed a multiple of ``save_freq``: the same frames in a run resumed from one of them.
+
+    :param run_folder: the run's folder (rl-zoo3's ``<log>/<algo>/<env>_<id>``)
+    :param save_freq: frames between checkpoints (summed over environments)
+    :param callbacks: the run's other callbacks, whose ``state_dict()`` each checkpoint carries
+    :param metadata: JSON-able values written into each ``checkpoint.json``
+    """
+
+    def __init__(self, run_folder: str | Path, save_freq: int = DEFAULT_RESUME_CHECKPOINT_FRAMES,
+                 callbacks: Sequence[BaseCallback] = (), metadata: dict[str, Any] | None = None, verbose: int = 0):
+        super().__init__(verbose)
+        check_count("resume checkpoint frames (save_freq)", save_freq)
+        self.run_folder = Path(run_folder)
+        self.save_freq = save_freq
+        self.callbacks = list(callbacks)
+        self.metadata = dict(metadata or {})
+        self._saved_index = 0
+
+    def _init_callback(self) -> None:
+        if not hasattr(self.model, "save_checkpoint"):
+            raise TypeError(f"ResumeCheckpointCallback needs an AuxA2C model, got {type(self.model).__name__}")
+        self._saved_index = self.num_timesteps // self.save_freq
+        resume.env_states(self.training_env)  # refuses, now rather than at the first checkpoint, what it cannot carry
+
+    def _on_rollout_start(self) -> None:
+        if self.num_timesteps // self.save_freq > self._saved_index:
+            self._saved_index = self.num_timesteps // self.save_freq
+            folder = self.model.save_checkpoint(resume.checkpoint_folder(self.run_folder, self.num_timesteps),
+                                                callbacks=self.callbacks, metadata=self.metadata)
+            resume.remove_other_checkpoints(self.run_folder, folder)
+            if self.verbose:
+                print(f"resume checkpoint at {self.num_timesteps} frames: {folder}")
+
+    def _on_step(self) -> bool:
+        return True

@@ -1,0 +1,227 @@
+"""Exact resume: a run stopped and continued from its resume checkpoint ends where the uninterrupted
+run ends, bit for bit on CPU (weights, optimizer, replay, episodes, curriculum, checkpoints, logs)."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import filelock
+import numpy as np
+import pytest
+import torch as th
+from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import SubprocVecEnv
+
+from sb3_aux.aux_a2c import AuxA2C
+from sb3_aux.cli import main
+from sb3_aux.common import resume
+from sb3_aux.common.callbacks import ResumeCheckpointCallback, SuccessGatedCurriculumCallback
+from sb3_aux.envs.house_env import HouseNavEnv
+from sb3_aux.envs.dataset_env import DatasetNavEnv
+from sb3_aux.zoo import TRAINING_LOCK, method_config_path
+
+LEARNER = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4, seed=3, device="cpu")
+TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4"]
+
+
+def learner_and_envs(dataset: Path, monitor_dir: Path, resumed: bool = False,
+                     **env_kwargs) -> tuple[AuxA2C, SuccessGatedCurriculumCallback]:
+    """A small learner whose environments log to ``monitor_dir`` (appending to its files when ``resumed``)."""
+    envs = make_vec_env("VisNav-Real-v0", n_envs=2, seed=3, env_kwargs={**room_env_kwargs(dataset), **env_kwargs},
+                        monitor_dir=str(monitor_dir),
+                        monitor_kwargs={"override_existing": not resumed, "info_keywords": ("is_success",)})
+    return AuxA2C("NavPolicy", envs, **LEARNER), SuccessGatedCurriculumCallback(window=20, threshold=0.15)
+
+
+def fresh_envs(dataset: Path, monitor_dir: Path, **env_kwargs):
+    """Environments built as :func:`learner_and_envs` built a run's, to resume it."""
+    return learner_and_envs(dataset, monitor_dir, resumed=True, **env_kwargs)[0].env
+
+
+class StopAfter(BaseCallback):
+    """Raises KeyboardInterrupt (what SIGTERM becomes under sb3-aux train) mid-rollout past ``frames``."""
+
+    def __init__(self, frames: int):
+        super().__init__()
+        self.frames = frames
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps > self.frames:
+            raise KeyboardInterrupt
+        return True
+
+
+def monitor_rows(folder: Path) -> list[list[list[str]]]:
+    """Each environment's episodes, every column but the wall-clock one."""
+    rows = []
+    for path in sorted(folder.glob("*.monitor.csv")):
+        header, *lines = (line.split(",") for line in path.read_text().splitlines()[1:])
+        rows.append([[value for name, value in zip(header, line) if name != "t"] for line in lines])
+    return rows
+
+
+def assert_same_state(a: AuxA2C, b: AuxA2C) -> None:
+    for name in ("policy", "aux_tasks"):
+        pa, pb = getattr(a, name).state_dict(), getattr(b, name).state_dict()
+        assert pa.keys() == pb.keys()
+        for key in pa:
+            assert th.equal(pa[key], pb[key]), f"{name}.{key}"
+    sa, sb = a.policy.optimizer.state_dict()["state"], b.policy.optimizer.state_dict()["state"]
+    assert sa.keys() == sb.keys() and all(th.equal(sa[k][n], sb[k][n]) for k in sa for n in sa[k])
+    assert a.num_timesteps == b.num_timesteps and a._n_updates == b._n_updates
+    for key in a.replay_buffer.observations:
+        assert np.array_equal(a.replay_buffer.observations[key], b.replay_buffer.observations[key])
+    assert np.array_equal(a.replay_buffer.env_rewards, b.replay_buffer.env_rewards)
+
+
+def test_a_run_resumed_from_its_checkpoint_ends_bit_identical(room_dataset, tmp_path):  # noqa: F811
+    augment = True  # images augmented on the fly: the environments' own generators must be carried too
+    frames, every = 600, 250
+    straight, gate = learner_and_envs(room_dataset, tmp_path / "straight", augment=augment)
+    straight.learn(frames, callback=[gate])
+
+    run = tmp_path / "run"
+    stopped, stopped_gate = learner_and_envs(room_dataset, run, augment=augment)
+    checkpoints = ResumeCheckpointCallback(run, every, callbacks=[stopped_gate])
+    with pytest.raises(KeyboardInterrupt):  # killed past its checkpoint: the episodes after it are logged twice for now
+        stopped.learn(frames, callback=[stopped_gate, checkpoints, StopAfter(every + 100)])
+    checkpoint = resume.latest_checkpoint(run)
+    assert checkpoint == run / "resume" / "250"
+    assert resume.read_marker(checkpoint)["num_timesteps"] == 250
+    del stopped
+
+    resumed_gate = SuccessGatedCurriculumCallback(window=20, threshold=0.15)
+    resumed = AuxA2C.load_checkpoint(checkpoint, fresh_envs(room_dataset, run, augment=augment), callbacks=[resumed_gate])
+    assert resumed.num_timesteps == 250
+    resumed.learn(callback=[resumed_gate, ResumeCheckpointCallback(run, every, callbacks=[resumed_gate])])
+
+    assert_same_state(straight, resumed)
+    assert resumed_gate.raised_at == gate.raised_at and any(frame > 250 for frame, _ in gate.raised_at)
+    assert resumed_gate.tau == gate.tau
+    assert monitor_rows(run) == monitor_rows(tmp_path / "straight") and len(monitor_rows(run)[0]) > 5
+    lines = (run / "0.monitor.csv").read_text().splitlines()
+    assert lines[0].startswith("#") and lines[1] == "r,l,t,is_success" and not any(
+        line.startswith(("#", "r,")) for line in lines[2:])  # one header, then the episodes
+    assert resume.latest_checkpoint(run) == run / "resume" / "500"  # the later one replaced the first
+    assert sorted(child.name for child in (run / "resume").iterdir()) == ["500"]
+
+
+def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_dataset, tmp_path):  # noqa: F811
+    def argv(label: str) -> list[str]:
+        return ["train", "--env", "VisNav-Real-v0", "-n", "600", "-f", str(tmp_path / label), "--seed", "1",
+                "--eval-freq", "-1", "--save-freq", "200", "-tb", str(tmp_path / label / "tb"),
+                "-params", *TINY_LEARNER, "resume_checkpoint_frames:300",
+                "--env-kwargs", *[f"{key}:{value!r}" for key, value in room_env_kwargs(room_dataset).items()]]
+
+    assert main(argv("straight")) == 0
+    run = tmp_path / "cut" / "aux_a2c" / "VisNav-Real-v0_1"
+    output = tmp_path / "cut.log"
+    with output.open("w") as sink:
+        trainer = subprocess.Popen([sys.executable, "-m", "sb3_aux.cli", *argv("cut")], stdout=sink, stderr=subprocess.STDOUT)
+    deadline = time.monotonic() + 300
+    while not (run / "resume" / "300" / resume.MARKER).is_file():
+        if trainer.poll() is not None or time.monotonic() > deadline:
+            trainer.kill()
+            trainer.wait()
+            pytest.fail(f"no resume checkpoint was written:\n{output.read_text()}")
+        time.sleep(0.05)
+    trainer.send_signal(signal.SIGTERM)
+    assert trainer.wait(timeout=120) == 0, output.read_text()
+    assert (run / "resume" / "300").is_dir()  # a stopped run keeps its checkpoint
+
+    assert main(["train", "--resume", str(run)]) == 0
+    straight_run = tmp_path / "straight" / "aux_a2c" / "VisNav-Real-v0_1"
+    straight = AuxA2C.load(straight_run / "VisNav-Real-v0.zip", device="cpu")
+    resumed = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
+    assert resumed.num_timesteps == straight.num_timesteps == 600
+    for key, value in straight.policy.state_dict().items():
+        assert th.equal(value, resumed.policy.state_dict()[key]), key
+    assert monitor_rows(run) == monitor_rows(straight_run)
+    # rl-zoo3's checkpoints fall on the same frames; TensorBoard goes on in the run's own folder.
+    assert sorted(p.name for p in run.glob("rl_model_*")) == sorted(p.name for p in straight_run.glob("rl_model_*"))
+    assert [p.name for p in (tmp_path / "cut" / "tb" / "VisNav-Real-v0").iterdir()] == ["AuxA2C_1"]
+    assert not (run / "resume").exists()  # a finished run drops its checkpoint (a GB of replay at full size)
+    lock = filelock.FileLock(run / TRAINING_LOCK)
+    lock.acquire(timeout=0)  # released
+    lock.release()
+
+
+def test_resume_refuses_what_it_cannot_continue(room_dataset, tmp_path, capsys):  # noqa: F811
+    assert main(["train", "--resume", str(tmp_path)]) == 2
+    assert "no complete resume checkpoint" in capsys.readouterr().err
+    (tmp_path / "resume" / "100").mkdir(parents=True)  # a writer killed before its checkpoint.json
+    assert resume.latest_checkpoint(tmp_path) is None
+    assert main(["train", "--resume", str(tmp_path), "-n", "5"]) == 2
+    assert "give it alone" in capsys.readouterr().err
+    assert main(["train", "--env", "VisNav-Real-v0", "-params", "resume_checkpoint_frames:-5"]) == 2
+    assert "resume_checkpoint_frames must be a whole number >= 0" in capsys.readouterr().err
+
+    run = tmp_path / "run"
+    model, gate = learner_and_envs(room_dataset, run)
+    model.learn(100, callback=[ResumeCheckpointCallback(run, 50, callbacks=[gate]), gate])
+    checkpoint = resume.latest_checkpoint(run)
+    with pytest.raises(ValueError, match="give the same callbacks in the same order"):
+        AuxA2C.load_checkpoint(checkpoint, fresh_envs(room_dataset, run), callbacks=[])
+    overwritten = make_vec_env("VisNav-Real-v0", n_envs=2, seed=3, env_kwargs=room_env_kwargs(room_dataset),
+                               monitor_dir=str(run))  # override_existing=True: the files start over
+    with pytest.raises(ValueError, match="override_existing=False"):
+        AuxA2C.load_checkpoint(checkpoint, overwritten, callbacks=[gate])
+    with pytest.raises(ValueError, match="the checkpoint holds 2 environments"):
+        AuxA2C.load_checkpoint(checkpoint, make_vec_env("VisNav-Real-v0", n_envs=1, env_kwargs=room_env_kwargs(room_dataset)),
+                               callbacks=[gate])
+
+    # A checkpoint of a command's run, whose training lock another process holds: no second trainer.
+    run = tmp_path / "cli"
+    model, gate = learner_and_envs(room_dataset, run)
+    command = ["--algo", "aux_a2c", "--env", "VisNav-Real-v0", "--conf-file", str(method_config_path("ours"))]
+    model.learn(100, callback=[ResumeCheckpointCallback(run, 50, metadata={"argv": command})])
+    lock = filelock.FileLock(run / TRAINING_LOCK)
+    lock.acquire(timeout=0)
+    try:
+        assert main(["train", "--resume", str(run)]) == 2
+    finally:
+        lock.release()
+    assert "is being trained by another process" in capsys.readouterr().err
+
+
+def test_subprocess_environments_are_refused_before_training(room_dataset, tmp_path):  # noqa: F811
+    envs = make_vec_env("VisNav-Real-v0", n_envs=2, env_kwargs=room_env_kwargs(room_dataset), vec_env_cls=SubprocVecEnv,
+                        vec_env_kwargs={"start_method": "fork"})  # the children have the ids registered
+    model = AuxA2C("NavPolicy", envs, **LEARNER)
+    try:
+        with pytest.raises(ValueError, match="DummyVecEnv.*resume_checkpoint_frames: 0"):
+            model.learn(100, callback=ResumeCheckpointCallback(tmp_path, 50))
+        assert model.num_timesteps == 0
+    finally:
+        envs.close()
+
+
+@pytest.mark.parametrize("make_env", [
+    lambda dataset: DatasetNavEnv(dataset, augment=True, resolution=48, verbose=0),
+    lambda dataset: HouseNavEnv(resolution=48, episodes_per_house=2),
+], ids=["dataset-augmented", "house"])
+def test_an_environment_set_to_anothers_state_steps_as_it_does(room_dataset, make_env):  # noqa: F811
+    first, second = make_env(room_dataset), make_env(room_dataset)
+    try:
+        first.reset(seed=11)
+        second.reset(seed=12)  # another episode, and for the houses another house
+        actions = np.random.default_rng(0).integers(0, 5, size=40)
+        for action in actions[:7]:
+            first.step(int(action))
+        second.set_state(first.get_state())
+        for action in actions[7:]:
+            results = [env.step(int(action)) for env in (first, second)]
+            for key in results[0][0]:
+                assert np.array_equal(results[0][0][key], results[1][0][key]), key
+            assert results[0][1:4] == results[1][1:4]
+            if results[0][2]:
+                assert np.array_equal(first.reset()[0]["goal"], second.reset()[0]["goal"])
+    finally:
+        first.close()
+        second.close()
