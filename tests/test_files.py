@@ -105,3 +105,46 @@ def test_sigkill_during_checkpoint_saves_never_leaves_a_broken_model_or_replay(r
         assert model.num_timesteps == newest
         model.learn(20, reset_num_timesteps=False)
         assert model.num_timesteps == newest + 20
+
+
+RESUMING_CHILD = textwrap.dedent("""
+    import json, sys
+    from stable_baselines3.common.env_util import make_vec_env
+    from sb3_aux.aux_a2c import AuxA2C
+    from sb3_aux.common.callbacks import ResumeCheckpointCallback
+    folder, env_kwargs = sys.argv[1], json.loads(sys.argv[2])
+    env = make_vec_env("VisNav-Real-v0", n_envs=2, env_kwargs=env_kwargs, seed=0, monitor_dir=folder)
+    model = AuxA2C("NavPolicy", env, aux_tasks="unreal", seed=0, device="cpu", n_steps=5, replay_buffer_size=1500,
+                   replay_batch_size=2, replay_sequence_length=4)
+    print("training", flush=True)
+    model.learn(10_000_000, callback=ResumeCheckpointCallback(folder, save_freq=10))  # one at every rollout
+""")
+
+
+def test_sigkill_during_resume_checkpoints_leaves_the_last_complete_one_to_resume(room_dataset, tmp_path: Path) -> None:  # noqa: F811
+    """Kill a run at random moments while it writes a resume checkpoint (model, 40 MB of replay, state,
+    marker) at every rollout; the newest complete checkpoint always resumes, and its frames go on."""
+    from sb3_aux.common import resume
+
+    rng = random.Random(1)
+    env_kwargs = room_env_kwargs(room_dataset)
+    for kill in range(6):
+        folder = tmp_path / f"kill{kill}"
+        child = subprocess.Popen([sys.executable, "-c", RESUMING_CHILD, str(folder), json.dumps(env_kwargs)],
+                                 stdout=subprocess.PIPE, text=True)
+        assert child.stdout.readline().strip() == "training"
+        deadline = time.monotonic() + 30
+        while resume.latest_checkpoint(folder) is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(rng.uniform(0.0, 3.0))
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+        checkpoint = resume.latest_checkpoint(folder)
+        assert checkpoint is not None
+        frames = resume.read_marker(checkpoint)["num_timesteps"]
+        env = make_vec_env("VisNav-Real-v0", n_envs=2, env_kwargs=env_kwargs, seed=0, monitor_dir=str(folder),
+                           monitor_kwargs={"override_existing": False})
+        model = AuxA2C.load_checkpoint(checkpoint, env, device="cpu")
+        assert model.num_timesteps == frames and model.replay_buffer.size == min(frames // 2, 1500)
+        model.learn(20)
+        assert model.num_timesteps == frames + 20
