@@ -52,14 +52,22 @@ def parse_env_kwargs(text: str) -> dict[str, Any]:
     return env_kwargs
 
 
-def load_model(path: str, algo: str, device: str) -> Predictor:
-    """A saved model of ``algo`` (``aux_a2c`` or any algorithm in rl-zoo3's ``ALGOS``)."""
+def load_model(path: str, algo: str, device: str, env_id: str, env_kwargs: dict[str, Any]) -> Predictor:
+    """A saved model of ``algo`` (``aux_a2c`` or any algorithm in rl-zoo3's ``ALGOS``) to evaluate on
+    ``env_id`` built with ``env_kwargs``. An aux_a2c model is read without unpickling
+    (:meth:`~sb3_aux.aux_a2c.AuxA2C.load_weights`): evaluating a file runs no code it holds."""
     if not Path(path).is_file():
         raise FileNotFoundError(f"--model {path}: no such file (rl-zoo3 saves logs/<algo>/<env>_<id>/<env>.zip)")
     if algo == "aux_a2c":
-        from sb3_aux.aux_a2c import AuxA2C
+        from gymnasium import spaces
 
-        return AuxA2C.load(path, device=device)
+        from sb3_aux.aux_a2c import AuxA2C
+        from sb3_aux.envs.lattice import N_ACTIONS
+        from sb3_aux.envs.nav_env import check_resolution, navigation_observation_space
+
+        # The spaces every sb3-aux environment has, at the resolution it will be built with (no slow env build).
+        resolution = check_resolution({**gym.spec(env_id).kwargs, **env_kwargs}.get("resolution", 84))
+        return AuxA2C.load_weights(path, navigation_observation_space(resolution), spaces.Discrete(N_ACTIONS), device)
     from rl_zoo3 import ALGOS
 
     import sb3_aux.zoo  # noqa: F401  (aux_a2c joins ALGOS)
@@ -104,7 +112,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     env_kwargs = parse_env_kwargs(args.env_kwargs)
     if args.env not in gym.registry:
         raise ValueError(f"unknown environment id {args.env!r}; sb3-aux registers VisNav-House-v0 and VisNav-Real-v0")
-    model = load_model(args.model, args.algo, args.device) if args.model else None  # before a slow env build
+    model = load_model(args.model, args.algo, args.device, args.env, env_kwargs) if args.model else None  # before a slow env build
     envs = [gym.make(args.env, **env_kwargs) for _ in range(args.n_envs)]
     if model is not None:
         sources = {Path(args.model).stem: model}

@@ -739,8 +739,9 @@ def evaluate_run(
                              f"{', '.join(f'{frames:,}' for frames in run.checkpoints) or 'none'} (train it with "
                              "--save-freq for checkpoints)")
         model_path = run.checkpoints[checkpoint]
-    model = load_model(str(model_path), run.algo, device)
-    with _made_envs(run.env_id, {**run.env_kwargs, **(env_kwargs or {})}, n_envs) as envs:
+    kwargs = {**run.env_kwargs, **(env_kwargs or {})}
+    model = load_model(str(model_path), run.algo, device, run.env_id, kwargs)
+    with _made_envs(run.env_id, kwargs, n_envs) as envs:
         return evaluate_navigation(model, envs, n_episodes=n_episodes, seed=seed, deterministic=deterministic)
 
 

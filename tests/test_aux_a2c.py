@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import base64
 import copy
 import importlib.util
+import json
+import pickle
 import re
+import zipfile
 from pathlib import Path
 
 import gymnasium as gym
@@ -21,6 +25,7 @@ from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.aux_a2c.aux_a2c import paper_training_frames
 from sb3_aux.aux_tasks import AuxLoss, AuxTask, DataSource, register_aux_task, resolve_aux_tasks
 from sb3_aux.envs.dataset_env import DatasetNavEnv
+from sb3_aux.envs.nav_env import navigation_observation_space
 
 
 @register_aux_task("test_user_action_prior")
@@ -215,6 +220,51 @@ def test_save_load_predict_identical_and_continue_identically(room_dataset, tmp_
         learner.train()
     _assert_same_parameters(model, loaded)
     assert len(loaded.policy.optimizer.state) == len(model.policy.optimizer.state) > 0
+
+
+def _with_pickled_payload(model_path: Path, crafted: Path, marker: Path) -> None:
+    """A copy of a model zip whose pickled ``policy_class`` creates ``marker`` when unpickled."""
+    with zipfile.ZipFile(model_path) as source, zipfile.ZipFile(crafted, "w") as target:
+        for item in source.infolist():
+            content = source.read(item.filename)
+            if item.filename == "data":
+                data = json.loads(content)
+                data["policy_class"][":serialized:"] = base64.b64encode(pickle.dumps(_Touch(marker))).decode()
+                content = json.dumps(data).encode()
+            target.writestr(item, content)
+
+
+class _Touch:
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (self.marker.touch, ())
+
+
+def test_weights_load_without_unpickling_and_predict_as_the_model(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "ours")
+    model.learn(100)
+    model.save(tmp_path / "model.zip")
+    space, actions = model.observation_space, model.action_space
+    weights = AuxA2C.load_weights(tmp_path / "model.zip", space, actions, device="cpu")
+    _assert_same_parameters(model, weights)
+    assert weights.num_timesteps == 100 and weights.aux_task_config == model.aux_task_config
+    obs = model.env.reset()
+    starts = np.ones(model.n_envs, dtype=bool)
+    assert np.array_equal(model.predict(obs, episode_start=starts, deterministic=True)[0],
+                          weights.predict(obs, episode_start=starts, deterministic=True)[0])
+
+    marker = tmp_path / "code-ran"
+    _with_pickled_payload(tmp_path / "model.zip", tmp_path / "crafted.zip", marker)
+    AuxA2C.load_weights(tmp_path / "crafted.zip", space, actions, device="cpu")
+    assert not marker.exists()  # the pickle was never read
+    with pytest.raises(Exception):
+        AuxA2C.load(tmp_path / "crafted.zip", device="cpu")  # SB3's load runs it (then fails on what it returned)
+    assert marker.exists()
+
+    with pytest.raises(ValueError, match="train and evaluate at the same resolution"):
+        AuxA2C.load_weights(tmp_path / "model.zip", navigation_observation_space(84), actions, device="cpu")
 
 
 class _CountingTrunk:

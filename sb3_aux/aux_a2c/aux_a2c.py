@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import inspect
 import io
 import json
 import pathlib
 import warnings
+import zipfile
 from collections.abc import Iterable, Sequence
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.buffers import RecurrentDictRolloutBuffer
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
@@ -171,6 +174,25 @@ def _check_options(
                          f"for all replay tasks, or one each), got {replay_batching!r}")
     if gradient_share_interval is not None:
         check_count("gradient_share_interval", gradient_share_interval)
+
+
+def _plain_policy_kwargs(path: str | pathlib.Path, data: dict[str, Any]) -> dict[str, Any]:
+    """The policy options of a saved model's ``data`` that are plain values: SB3 pickles the whole dict,
+    and writes each JSON-able entry beside the pickle (the others as their ``str``). The optimizer's
+    are dropped (no update follows); any other option that is no plain value is refused.
+
+    :raises ValueError: naming the option only unpickling can restore
+    """
+    saved = data.get("policy_kwargs") or {}
+    if ":serialized:" not in saved:
+        return dict(saved)
+    options = {key: value for key, value in saved.items()
+               if key not in (":type:", ":serialized:", "optimizer_class", "optimizer_kwargs")}
+    opaque = {key: value for key, value in options.items() if isinstance(value, str) and value.startswith("<")}
+    if opaque:
+        raise ValueError(f"{path}: policy_kwargs {opaque} are objects only unpickling restores; load a file you trust "
+                         "with AuxA2C.load")
+    return options
 
 
 class AuxA2C(A2C):
@@ -725,6 +747,46 @@ class AuxA2C(A2C):
         if state["tensorboard_dir"] is not None:  # the run's own folder, not the newest of its name
             model.set_logger(configure(state["tensorboard_dir"], ["stdout", "tensorboard"] if model.verbose >= 1 else ["tensorboard"]))
         model._continues_run = True
+        return model
+
+    @classmethod
+    def load_weights(
+        cls: type[SelfAuxA2C],
+        path: str | pathlib.Path,
+        observation_space: spaces.Dict,
+        action_space: spaces.Discrete,
+        device: th.device | str = "auto",
+    ) -> SelfAuxA2C:
+        """A model for ``predict`` from a saved zip, without unpickling anything: SB3's ``load`` runs the
+        pickles in the zip's ``data`` (any code a crafted file holds), this reads only its plain JSON
+        values (the learner's options, the aux tasks and their weights, the policy's plain options) and
+        its tensors (``torch.load(weights_only=True)``). Not restored: the optimizer state, the last
+        observations, the learning-rate schedule; to continue training, ``load`` a file you trust.
+
+        :param observation_space: the environments' (:func:`~sb3_aux.envs.nav_env.navigation_observation_space`
+            of the model's resolution)
+        :param action_space: the environments' (``Discrete(5)``)
+        :raises ValueError: the policy's options need unpickling, or the tensors do not fit the spaces
+        """
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+            tensors = {name: th.load(io.BytesIO(archive.read(f"{name}.pth")), map_location="cpu", weights_only=True)
+                       for name in ("policy", "aux_tasks")}
+        plain = {key: value for key, value in data.items() if not (isinstance(value, dict) and ":serialized:" in value)}
+        built_here = {"self", "policy", "env", "n_envs", "env_kwargs", "vec_env_cls", "aux_tasks", "policy_kwargs",
+                      "tensorboard_log", "device", "_init_setup_model"}
+        options = {name: plain[name] for name in inspect.signature(cls.__init__).parameters
+                   if name in plain and name not in built_here}
+        model = cls("NavPolicy", None, aux_tasks=plain["aux_task_config"], policy_kwargs=_plain_policy_kwargs(path, data),
+                    device=device, _init_setup_model=False, **options)
+        model.observation_space, model.action_space, model.n_envs = observation_space, action_space, 1
+        model._setup_model()
+        try:
+            model.set_parameters(tensors, exact_match=False, device=device)
+        except RuntimeError as error:  # load_state_dict's size mismatch
+            raise ValueError(f"{path}'s weights do not fit observations {observation_space}: train and evaluate at the "
+                             f"same resolution ({str(error).splitlines()[0]} ...)") from None
+        model.num_timesteps, model._n_updates = plain.get("num_timesteps", 0), plain.get("_n_updates", 0)
         return model
 
     def _excluded_save_params(self) -> list[str]:
