@@ -56,8 +56,9 @@ class PreparedDataset:
     goal_states: np.ndarray
     """(G,) states facing an unusable cell or the grid's edge: the goal candidates."""
     goal_distances: dict[int, GoalDistances]
-    """Goal state -> (S,) fewest moves into its success region, computed once per process
-    (every env of a process shares them, instead of each repeating the searches)."""
+    """Goal state -> (S,) fewest moves into its success region, each computed the first time an
+    episode needs it and then shared by every env of the process (instead of each repeating the
+    search; a 150 x 150 grid's 600 searches up front took 48 s before the first step)."""
 
     @functools.cached_property
     def view_confusion(self) -> np.ndarray:
@@ -128,7 +129,7 @@ def _prepare(path: str, modified_ns: int, resolution: int) -> PreparedDataset:
         graph=graph,
         slot_images=tuple(tuple(index for index in row if index >= 0) for row in per_state.tolist()),
         goal_states=_read_only(goal_states),
-        goal_distances={int(g): GoalDistances(graph.distances_to(graph.success_states(g))) for g in goal_states},
+        goal_distances={},
     )
 
 
@@ -280,8 +281,10 @@ class DatasetNavEnv(LatticeNavEnv):
         """The world never changes: graph and goal candidates are set once in ``__init__``."""
 
     def goal_distances(self, goal_state: int) -> GoalDistances:
-        shared = self._data.goal_distances.get(goal_state)
-        return super().goal_distances(goal_state) if shared is None else shared
+        shared = self._data.goal_distances
+        if goal_state not in shared:
+            shared[goal_state] = super().goal_distances(goal_state)
+        return shared[goal_state]
 
     def _draw_image_index(self, state: int) -> int:
         stored = self._data.slot_images[state]

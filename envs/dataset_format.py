@@ -39,6 +39,11 @@ FORMAT_VERSION = 1
 DEPTH_UNITS = {"millimetres": 0.001, "metres": 1.0}
 """Accepted ``depth_units`` attribute values -> metres per stored unit."""
 RESOLUTION_GROUP = re.compile(r"^(\d+)x(\d+)$")
+MAX_GRID_CELLS = 500 * 500
+"""Most grid cells a file may have (a 100 x 100 m floor at 0.2 m): a lattice of 1M states. Larger
+grids are refused before they are read (a 4000 x 4000 grid would allocate gigabytes, then fail)."""
+MAX_SLOTS = 64
+"""Most stored images per cell and heading (A2C-VN's captures hold a few)."""
 
 
 class DatasetFormatError(ValueError):
@@ -141,6 +146,13 @@ def _check_layout(file: h5py.File, path: Path, group: str) -> None:
     images, depths = need(f"{group}/images"), need(f"{group}/depths")
     if grid.ndim != 4 or grid.shape[2] != N_HEADINGS or not np.issubdtype(grid.dtype, np.integer):
         raise DatasetFormatError(path, f"'grid' must be (X, Y, 4, K) integers, got {grid.shape} {grid.dtype}.")
+    cells_x, cells_y, _, slots = grid.shape
+    if cells_x * cells_y > MAX_GRID_CELLS or slots > MAX_SLOTS:
+        raise DatasetFormatError(path, f"'grid' is {cells_x} x {cells_y} cells with {slots} images per heading: more "
+                                       f"than the {MAX_GRID_CELLS:,} cells ({int(MAX_GRID_CELLS ** 0.5)} x "
+                                       f"{int(MAX_GRID_CELLS ** 0.5)}) and {MAX_SLOTS} images a dataset may have. Crop "
+                                       "the grid to the captured area (its empty rows and columns), or split the floor "
+                                       "into several files.")
     if positions.ndim != 2 or positions.shape[1] != 6:
         raise DatasetFormatError(path, f"'positions' must be (N, 6), got {positions.shape}.")
     n = positions.shape[0]

@@ -464,3 +464,24 @@ def test_random_agent_acts_uniformly_and_is_reproducible(a2cvn_file):
     assert counts.min() > 200  # 1500 draws over 5 actions: ~300 each
     single_observation, _ = DatasetNavEnv(a2cvn_file, augment=False, verbose=0).reset(seed=0)
     assert RandomAgent(seed=0).predict(single_observation)[0].shape == ()
+
+
+def test_a_large_grid_searches_only_the_goals_its_episodes_draw(tmp_path):
+    """A 150 x 150 grid has about 600 goal states; searching them all up front took 48 s before the
+    first step. Each goal's moves table is made the first time an episode draws it, then shared."""
+    from sb3_aux.envs.dataset_format import write_dataset
+
+    side = 150
+    grid = np.zeros((side, side, 4, 1), dtype=np.int32)  # every view shows the one stored image
+    positions = np.zeros((1, 6), dtype=np.float32)
+    path = write_dataset(tmp_path / "floor.hdf5", grid, positions, np.zeros((1, 36, 36, 3), np.uint8),
+                         np.ones((1, 36, 36), np.float32), depth_units="metres", source="a large empty floor")
+    envs = [DatasetNavEnv(path, augment=False, resolution=36, verbose=0) for _ in range(2)]
+    shared = prepared_dataset(path.resolve(), 36).goal_distances
+    assert len(envs[0].goal_candidates) == 4 * side and not shared  # each border cell's outward view; none searched yet
+    goals = set()
+    for seed, env in enumerate(envs):
+        env.reset(seed=seed)
+        goals.add(env.goal_state)
+        assert env.step(TERMINATE)[1] in (1.0, -0.1)
+    assert set(shared) == goals  # one search per goal drawn, shared by both environments

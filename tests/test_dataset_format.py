@@ -149,6 +149,15 @@ def replace(key, data):
     return change
 
 
+def replace_lazily(key, shape):
+    """A change replacing ``key`` by an int32 dataset of ``shape`` full of -1 that costs no memory to write."""
+    def change(file):
+        del file[key]
+        file.create_dataset(key, shape=shape, dtype=np.int32, fillvalue=-1, chunks=True, compression="gzip")
+
+    return change
+
+
 MALFORMED = {
     "missing grid": (lambda f: f.__delitem__("grid"), "no dataset 'grid'"),
     "missing positions": (lambda f: f.__delitem__("positions"), "no dataset 'positions'"),
@@ -188,6 +197,11 @@ MALFORMED = {
     "origin NaN": (lambda f: f.attrs.__setitem__("origin", [0.0, np.nan]), "must be two finite numbers (x, y) in metres"),
     "positions NaN": (lambda f: f["positions"].__setitem__((int(f["grid"][0, 0, 0, 0]), 3), np.nan),
                       "'positions' has non-finite map coordinates for 1 image(s) the grid uses"),
+    # 4000 x 4000 cells: 256 MB of indices, never read (stored chunked and compressed, a few kB on disk).
+    "grid of 4000 x 4000 cells": (replace_lazily("grid", (4000, 4000, 4, 1)), "'grid' is 4000 x 4000 cells with 1 images "
+                                  "per heading: more than the 250,000 cells (500 x 500)"),
+    "grid of 100 images per heading": (replace_lazily("grid", (5, 4, 4, 100)), "more than the 250,000 cells (500 x 500) "
+                                       "and 64 images a dataset may have"),
 }
 
 
