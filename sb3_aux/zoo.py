@@ -104,6 +104,20 @@ def convert_aux_a2c_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+OPTUNA_HEARTBEAT_SECONDS = 60
+"""How often a sweep worker on an RDB storage marks its trial alive; a trial silent for twice that
+(its worker was killed) is marked failed when another worker starts its next trial."""
+
+
+class HeartbeatRDBStorage(optuna.storages.RDBStorage):
+    """Optuna's RDB storage (PostgreSQL, MySQL, SQLite URLs) with its heartbeat on, so that the trial of
+    a killed worker ends FAIL instead of RUNNING for ever. rl-zoo3 takes ``--storage`` as text and
+    asks it ``endswith(".log")`` (its journal-file case); this storage answers for itself."""
+
+    def endswith(self, suffix: str) -> bool:
+        return False
+
+
 class NavExperimentManager(ExperimentManager):
     """rl-zoo3's experiment manager, sampling actions when it evaluates an sb3-aux environment.
 
@@ -115,10 +129,15 @@ class NavExperimentManager(ExperimentManager):
     environments keep rl-zoo3's choice.
     """
 
-    def __init__(self, args: Any, algo: str, env_id: str, *more: Any, resume_from: Path | None = None, **kwargs: Any) -> None:
+    def __init__(self, args: Any, algo: str, env_id: str, *more: Any, resume_from: Path | None = None,
+                 optuna_heartbeat: int = OPTUNA_HEARTBEAT_SECONDS, **kwargs: Any) -> None:
         super().__init__(args, algo, env_id, *more, **kwargs)
         if env_id in ENVIRONMENTS:
             self.deterministic_eval = False
+        if isinstance(self.storage, str) and "://" in self.storage and not self.storage.endswith(".log"):
+            check_count("--optuna-heartbeat", optuna_heartbeat)
+            self.storage = HeartbeatRDBStorage(self.storage, heartbeat_interval=optuna_heartbeat,
+                                               grace_period=2 * optuna_heartbeat)
         self.train_argv = list(sys.argv[1:])  # what rl-zoo3 parsed: a checkpoint's way back to this run
         self.resume_checkpoint_frames = DEFAULT_RESUME_CHECKPOINT_FRAMES
         self.resume_from = resume_from

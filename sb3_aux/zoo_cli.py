@@ -33,6 +33,9 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--resume", metavar="RUN", help="continue the run in folder RUN (rl-zoo3's <log>/aux_a2c/<env>_<id>) "
                        "from its latest resume checkpoint, exactly as if it had not stopped: its own flags, frame count, "
                        "schedules, replay, episodes and logs (give no other flag)")
+    train.add_argument("--optuna-heartbeat", type=int, default=60, metavar="SECONDS",
+                       help="-optimize on an RDB --storage (postgresql://...): each worker marks its trial alive this "
+                            "often, and a trial silent for twice as long (its worker killed) is marked failed (default 60)")
     train.set_defaults(handler=run_train, passes_extra_args=True)
 
     enjoy = subparsers.add_parser(
@@ -162,7 +165,8 @@ def run_train(args: argparse.Namespace) -> int:
     from sb3_aux.zoo import NavExperimentManager
 
     if args.resume is None:
-        argv, manager = train_argv(args.method, args.extra_args), NavExperimentManager
+        argv = train_argv(args.method, args.extra_args)
+        manager = functools.partial(NavExperimentManager, optuna_heartbeat=args.optuna_heartbeat)
     else:
         argv, checkpoint = resume_argv(args.resume, args.method, args.extra_args)
         manager = functools.partial(NavExperimentManager, resume_from=checkpoint)

@@ -18,6 +18,7 @@ import rl_zoo3.exp_manager
 import rl_zoo3.train
 import yaml
 from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
+from postgres_helpers import postgres_url  # noqa: F401
 from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
 from optuna.trial import TrialState
@@ -200,6 +201,38 @@ def test_optimize_with_two_workers_sharing_a_journal_storage(room_dataset, tmp_p
         tasks = resolve_aux_tasks(hyperparams["aux_tasks"], hyperparams["aux_weights"])  # a valid config
         for task, options in AUX_TASK_PRESETS["ours"].items():
             assert options["weight"] / 10 <= tasks[task]["weight"] <= options["weight"] * 10
+
+
+def test_optimize_on_postgresql_marks_a_killed_worker_s_trial_failed(room_dataset, postgres_url, tmp_path):  # noqa: F811
+    def worker(n_trials: int) -> subprocess.Popen:
+        argv = [
+            sys.executable, "-m", "sb3_aux.cli", "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "400",
+            "-f", str(tmp_path / "logs"), "-optimize", "--storage", postgres_url, "--study-name", "killed",
+            "--n-trials", str(n_trials), "--n-evaluations", "1", "--eval-episodes", "1", "--no-optim-plots",
+            "--sampler", "random", "--optuna-heartbeat", "1", "-params", *TINY_LEARNER,
+            "--env-kwargs", *zoo_env_kwargs(room_dataset), "max_episode_steps:10",
+        ]
+        return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+    def trials() -> list[optuna.trial.FrozenTrial]:
+        try:
+            return optuna.load_study(study_name="killed", storage=postgres_url).trials
+        except KeyError:  # the study is not created yet
+            return []
+
+    killed = worker(n_trials=5)
+    deadline = time.monotonic() + 120
+    while not any(trial.state == TrialState.RUNNING for trial in trials()):
+        assert killed.poll() is None and time.monotonic() < deadline, killed.communicate()[0]
+        time.sleep(0.2)
+    killed.kill()  # SIGKILL, mid-trial: no handler runs
+    killed.wait()
+    survivor = worker(n_trials=2)
+    output = survivor.communicate(timeout=300)[0]
+    assert survivor.returncode == 0, output
+    states = sorted(trial.state.name for trial in trials())
+    # The killed worker's trial was marked failed once its heartbeat was 2 s stale, when the survivor began a trial.
+    assert states == ["COMPLETE", "COMPLETE", "FAIL"], states
 
 
 def test_sigterm_stops_training_and_saves_the_model(room_dataset, tmp_path):  # noqa: F811
