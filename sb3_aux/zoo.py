@@ -19,6 +19,7 @@ from __future__ import annotations
 import difflib
 import importlib.resources
 import inspect
+import os
 import shutil
 import sys
 from pathlib import Path
@@ -191,7 +192,7 @@ class NavExperimentManager(ExperimentManager):
             self._resumed_callbacks = list(self.callbacks)
             self.callbacks.append(ResumeCheckpointCallback(self.save_path, self.resume_checkpoint_frames,
                                                            callbacks=self._resumed_callbacks,
-                                                           metadata={"argv": self.train_argv}))
+                                                           metadata={"argv": self.train_argv, "cwd": os.getcwd()}))
         else:
             self._resumed_callbacks = list(self.callbacks)
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import signal
 import sys
 import threading
@@ -139,8 +140,9 @@ def sigterm_as_keyboard_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-def resume_argv(run: str, method: str | None, extra_args: Sequence[str]) -> tuple[list[str], Path]:
-    """The rl-zoo3 arguments that made ``run`` and its latest resume checkpoint.
+def resume_argv(run: str, method: str | None, extra_args: Sequence[str]) -> tuple[list[str], Path, Path]:
+    """The rl-zoo3 arguments that made ``run``, its latest resume checkpoint (absolute) and the folder
+    the run was started in (its arguments' relative paths are relative to it).
 
     :raises ValueError: other flags were given, or ``run`` has no complete checkpoint
     """
@@ -154,7 +156,19 @@ def resume_argv(run: str, method: str | None, extra_args: Sequence[str]) -> tupl
         raise ValueError(f"{run} holds no complete resume checkpoint ({resume.RESUME_FOLDER}/<frames>/{resume.MARKER}): "
                          "give the folder of a run sb3-aux train made (logs/aux_a2c/<env>_<id>); runs write one every "
                          "resume_checkpoint_frames frames (250,000 by default)")
-    return list(resume.read_marker(checkpoint)["argv"]), Path(checkpoint)
+    marker = resume.read_marker(checkpoint)
+    return list(marker["argv"]), Path(checkpoint).resolve(), Path(marker.get("cwd", os.getcwd()))
+
+
+@contextlib.contextmanager
+def working_directory(folder: Path) -> Iterator[None]:
+    """Run the body in ``folder``, then return to where it was."""
+    previous = os.getcwd()
+    os.chdir(folder)
+    try:
+        yield
+    finally:
+        os.chdir(previous)
 
 
 def run_train(args: argparse.Namespace) -> int:
@@ -165,14 +179,14 @@ def run_train(args: argparse.Namespace) -> int:
     from sb3_aux.zoo import NavExperimentManager
 
     if args.resume is None:
-        argv = train_argv(args.method, args.extra_args)
+        argv, started_in = train_argv(args.method, args.extra_args), Path.cwd()
         manager = functools.partial(NavExperimentManager, optuna_heartbeat=args.optuna_heartbeat)
     else:
-        argv, checkpoint = resume_argv(args.resume, args.method, args.extra_args)
+        argv, checkpoint, started_in = resume_argv(args.resume, args.method, args.extra_args)
         manager = functools.partial(NavExperimentManager, resume_from=checkpoint)
     rl_zoo3.train.ExperimentManager = manager  # train() offers no other way to pass it
     try:
-        with sigterm_as_keyboard_interrupt():
+        with sigterm_as_keyboard_interrupt(), working_directory(started_in):
             return call_rl_zoo(rl_zoo3.train.train, "sb3-aux train", argv)
     finally:
         rl_zoo3.train.ExperimentManager = NavExperimentManager

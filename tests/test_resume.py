@@ -113,17 +113,18 @@ def test_a_run_resumed_from_its_checkpoint_ends_bit_identical(room_dataset, tmp_
 
 
 def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_dataset, tmp_path):  # noqa: F811
-    def argv(label: str) -> list[str]:
-        return ["train", "--env", "VisNav-Real-v0", "-n", "600", "-f", str(tmp_path / label), "--seed", "1",
-                "--eval-freq", "-1", "--save-freq", "200", "-tb", str(tmp_path / label / "tb"),
+    def argv(folder: Path) -> list[str]:
+        return ["train", "--env", "VisNav-Real-v0", "-n", "600", "-f", str(folder), "--seed", "1",
+                "--eval-freq", "-1", "--save-freq", "200", "-tb", str(folder / "tb"),
                 "-params", *TINY_LEARNER, "resume_checkpoint_frames:300",
                 "--env-kwargs", *[f"{key}:{value!r}" for key, value in room_env_kwargs(room_dataset).items()]]
 
-    assert main(argv("straight")) == 0
+    assert main(argv(tmp_path / "straight")) == 0
     run = tmp_path / "cut" / "aux_a2c" / "VisNav-Real-v0_1"
     output = tmp_path / "cut.log"
-    with output.open("w") as sink:
-        trainer = subprocess.Popen([sys.executable, "-m", "sb3_aux.cli", *argv("cut")], stdout=sink, stderr=subprocess.STDOUT)
+    with output.open("w") as sink:  # started in tmp_path with relative folders: the resume below is not
+        trainer = subprocess.Popen([sys.executable, "-m", "sb3_aux.cli", *argv(Path("cut"))], cwd=tmp_path, stdout=sink,
+                                   stderr=subprocess.STDOUT)
     deadline = time.monotonic() + 300
     while not (run / "resume" / "300" / resume.MARKER).is_file():
         if trainer.poll() is not None or time.monotonic() > deadline:

@@ -774,7 +774,7 @@ class AuxA2C(A2C):
                        for name in ("policy", "aux_tasks")}
         plain = {key: value for key, value in data.items() if not (isinstance(value, dict) and ":serialized:" in value)}
         built_here = {"self", "policy", "env", "n_envs", "env_kwargs", "vec_env_cls", "aux_tasks", "policy_kwargs",
-                      "tensorboard_log", "device", "_init_setup_model"}
+                      "tensorboard_log", "device", "_init_setup_model", "verbose"}  # verbose: set after, as load does
         options = {name: plain[name] for name in inspect.signature(cls.__init__).parameters
                    if name in plain and name not in built_here}
         model = cls("NavPolicy", None, aux_tasks=plain["aux_task_config"], policy_kwargs=_plain_policy_kwargs(path, data),
@@ -787,6 +787,7 @@ class AuxA2C(A2C):
             raise ValueError(f"{path}'s weights do not fit observations {observation_space}: train and evaluate at the "
                              f"same resolution ({str(error).splitlines()[0]} ...)") from None
         model.num_timesteps, model._n_updates = plain.get("num_timesteps", 0), plain.get("_n_updates", 0)
+        model.verbose = plain.get("verbose", 0)
         return model
 
     def _excluded_save_params(self) -> list[str]:
