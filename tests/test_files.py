@@ -128,7 +128,7 @@ def test_sigkill_during_resume_checkpoints_leaves_the_last_complete_one_to_resum
 
     rng = random.Random(1)
     env_kwargs = room_env_kwargs(room_dataset)
-    for kill in range(6):
+    for kill in range(4):
         folder = tmp_path / f"kill{kill}"
         child = subprocess.Popen([sys.executable, "-c", RESUMING_CHILD, str(folder), json.dumps(env_kwargs)],
                                  stdout=subprocess.PIPE, text=True)

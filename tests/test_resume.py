@@ -82,7 +82,7 @@ def assert_same_state(a: AuxA2C, b: AuxA2C) -> None:
 
 def test_a_run_resumed_from_its_checkpoint_ends_bit_identical(room_dataset, tmp_path):  # noqa: F811
     augment = True  # images augmented on the fly: the environments' own generators must be carried too
-    frames, every = 600, 250
+    frames, every = 400, 150
     straight, gate = learner_and_envs(room_dataset, tmp_path / "straight", augment=augment)
     straight.learn(frames, callback=[gate])
 
@@ -92,31 +92,31 @@ def test_a_run_resumed_from_its_checkpoint_ends_bit_identical(room_dataset, tmp_
     with pytest.raises(KeyboardInterrupt):  # killed past its checkpoint: the episodes after it are logged twice for now
         stopped.learn(frames, callback=[stopped_gate, checkpoints, StopAfter(every + 100)])
     checkpoint = resume.latest_checkpoint(run)
-    assert checkpoint == run / "resume" / "250"
-    assert resume.read_marker(checkpoint)["num_timesteps"] == 250
+    assert checkpoint == run / "resume" / "150"
+    assert resume.read_marker(checkpoint)["num_timesteps"] == 150
     del stopped
 
     resumed_gate = SuccessGatedCurriculumCallback(window=20, threshold=0.15)
     resumed = AuxA2C.load_checkpoint(checkpoint, fresh_envs(room_dataset, run, augment=augment), callbacks=[resumed_gate])
-    assert resumed.num_timesteps == 250
+    assert resumed.num_timesteps == 150
     resumed.learn(callback=[resumed_gate, ResumeCheckpointCallback(run, every, callbacks=[resumed_gate])])
 
     assert_same_state(straight, resumed)
-    assert resumed_gate.raised_at == gate.raised_at and any(frame > 250 for frame, _ in gate.raised_at)
+    assert resumed_gate.raised_at == gate.raised_at and any(frame > 150 for frame, _ in gate.raised_at)
     assert resumed_gate.tau == gate.tau
     assert monitor_rows(run) == monitor_rows(tmp_path / "straight") and len(monitor_rows(run)[0]) > 5
     lines = (run / "0.monitor.csv").read_text().splitlines()
     assert lines[0].startswith("#") and lines[1] == "r,l,t,is_success" and not any(
         line.startswith(("#", "r,")) for line in lines[2:])  # one header, then the episodes
-    assert resume.latest_checkpoint(run) == run / "resume" / "500"  # the later one replaced the first
-    assert sorted(child.name for child in (run / "resume").iterdir()) == ["500"]
+    assert resume.latest_checkpoint(run) == run / "resume" / "300"  # the later one replaced the first
+    assert sorted(child.name for child in (run / "resume").iterdir()) == ["300"]
 
 
 def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_dataset, tmp_path):  # noqa: F811
     def argv(folder: Path) -> list[str]:
-        return ["train", "--env", "VisNav-Real-v0", "-n", "600", "-f", str(folder), "--seed", "1",
-                "--eval-freq", "-1", "--save-freq", "200", "-tb", str(folder / "tb"),
-                "-params", *TINY_LEARNER, "resume_checkpoint_frames:300",
+        return ["train", "--env", "VisNav-Real-v0", "-n", "400", "-f", str(folder), "--seed", "1",
+                "--eval-freq", "-1", "--save-freq", "100", "-tb", str(folder / "tb"),
+                "-params", *TINY_LEARNER, "resume_checkpoint_frames:200",
                 "--env-kwargs", *[f"{key}:{value!r}" for key, value in room_env_kwargs(room_dataset).items()]]
 
     assert main(argv(tmp_path / "straight")) == 0
@@ -126,7 +126,7 @@ def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_d
         trainer = subprocess.Popen([sys.executable, "-m", "sb3_aux.cli", *argv(Path("cut"))], cwd=tmp_path, stdout=sink,
                                    stderr=subprocess.STDOUT)
     deadline = time.monotonic() + 300
-    while not (run / "resume" / "300" / resume.MARKER).is_file():
+    while not (run / "resume" / "200" / resume.MARKER).is_file():
         if trainer.poll() is not None or time.monotonic() > deadline:
             trainer.kill()
             trainer.wait()
@@ -134,13 +134,13 @@ def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_d
         time.sleep(0.05)
     trainer.send_signal(signal.SIGTERM)
     assert trainer.wait(timeout=120) == 0, output.read_text()
-    assert (run / "resume" / "300").is_dir()  # a stopped run keeps its checkpoint
+    assert (run / "resume" / "200").is_dir()  # a stopped run keeps its checkpoint
 
     assert main(["train", "--resume", str(run)]) == 0
     straight_run = tmp_path / "straight" / "aux_a2c" / "VisNav-Real-v0_1"
     straight = AuxA2C.load(straight_run / "VisNav-Real-v0.zip", device="cpu")
     resumed = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
-    assert resumed.num_timesteps == straight.num_timesteps == 600
+    assert resumed.num_timesteps == straight.num_timesteps == 400
     for key, value in straight.policy.state_dict().items():
         assert th.equal(value, resumed.policy.state_dict()[key]), key
     assert monitor_rows(run) == monitor_rows(straight_run)

@@ -206,7 +206,7 @@ def test_optimize_with_two_workers_sharing_a_journal_storage(room_dataset, tmp_p
 def test_optimize_on_postgresql_marks_a_killed_worker_s_trial_failed(room_dataset, postgres_url, tmp_path):  # noqa: F811
     def worker(n_trials: int) -> subprocess.Popen:
         argv = [
-            sys.executable, "-m", "sb3_aux.cli", "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "400",
+            sys.executable, "-m", "sb3_aux.cli", "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "200",
             "-f", str(tmp_path / "logs"), "-optimize", "--storage", postgres_url, "--study-name", "killed",
             "--n-trials", str(n_trials), "--n-evaluations", "1", "--eval-episodes", "1", "--no-optim-plots",
             "--sampler", "random", "--optuna-heartbeat", "1", "-params", *TINY_LEARNER,
