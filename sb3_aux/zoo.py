@@ -175,8 +175,11 @@ class NavExperimentManager(ExperimentManager):
         return preprocessed
 
     def create_log_folder(self) -> None:
-        """rl-zoo3's, then this process takes the run's training lock (a resume checks it first)."""
+        """rl-zoo3's, then this process takes the run's training lock (a resume checks it first). A sweep
+        trains no run there, and its workers may share the folder rl-zoo3 numbered for each: no lock."""
         super().create_log_folder()
+        if self.optimize_hyperparameters:
+            return
         self._training_lock = filelock.FileLock(Path(self.save_path) / TRAINING_LOCK)
         try:
             self._training_lock.acquire(timeout=0)
