@@ -268,17 +268,18 @@ def test_weights_load_without_unpickling_and_predict_as_the_model(room_dataset, 
 
 
 class _CountingTrunk:
-    """Counts the trunk passes over replay sequences of one learner (its ``_replay_batch`` calls)."""
+    """Counts the trunk passes over replay sequences of one learner (its ``_trunk_pass`` calls on
+    data with rewards: the rollout's has none)."""
 
     def __init__(self, learner: AuxA2C):
         self.calls = 0
-        replay_batch = learner._replay_batch
+        trunk_pass = learner._trunk_pass
 
-        def counted(sequences):
-            self.calls += 1
-            return replay_batch(sequences)
+        def counted(data):
+            self.calls += data.rewards is not None
+            return trunk_pass(data)
 
-        learner._replay_batch = counted
+        learner._trunk_pass = counted
 
 
 @pytest.mark.parametrize("batching, trunk_passes", [("shared", 2), ("per_task", 4)])

@@ -9,7 +9,7 @@ import pathlib
 import warnings
 import zipfile
 from collections.abc import Iterable, Sequence
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar, NamedTuple, TypeVar
 
 import numpy as np
 import torch as th
@@ -69,6 +69,38 @@ def paper_training_frames(env: VecEnv) -> int:
             "pass total_timesteps to learn()"
         )
     return PAPER_TRAINING_FRAMES[env_id]
+
+
+class SequenceData(NamedTuple):
+    """n_seq sequences of seq_len rows as tensors, before the trunk pass (fields as in :class:`AuxBatch`)."""
+
+    observations: dict[str, th.Tensor]
+    """raw observations, each (n_seq * seq_len, ...)."""
+    actions: th.Tensor
+    """(n_seq * seq_len,) int64."""
+    rewards: th.Tensor | None
+    """(n_seq * seq_len,) credited rewards; None for the rollout."""
+    env_rewards: th.Tensor | None
+    """(n_seq * seq_len,) rewards the environment paid; None for the rollout."""
+    episode_starts: th.Tensor
+    """(n_seq * seq_len,) 1 where a row's observation began an episode."""
+    initial_states: tuple[th.Tensor, th.Tensor]
+    """(n_layers, n_seq, hidden) LSTM hidden and cell states before each sequence."""
+    trunk_starts: th.Tensor
+    """(n_seq * seq_len,) 1 where the trunk resets the LSTM state before the row."""
+    n_seq: int
+    seq_len: int
+
+
+class UpdateData(NamedTuple):
+    """What one update reads: the rollout, its (n_envs * n_steps,) advantages and returns in the
+    rollout's row order, and each aux task's batch by task name (tasks sharing a batch share the
+    object, and its trunk pass)."""
+
+    rollout: SequenceData
+    advantages: th.Tensor
+    returns: th.Tensor
+    task_data: dict[str, SequenceData]
 
 
 REPLAY_BATCHING = ("shared", "per_task")
@@ -407,84 +439,118 @@ class AuxA2C(A2C):
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
             update_learning_rate(optimizer, learning_rate)
 
-    def _rollout_batch(self) -> AuxBatch:
+    def _rollout_data(self) -> SequenceData:
         """The rollout as ``n_envs`` sequences of ``n_steps`` rows (no padding: the LSTM state is
-        reset inside a sequence at episode starts), with one trunk pass over it."""
+        reset inside a sequence at episode starts), each from the LSTM state stored at its first step."""
         buffer = self.rollout_buffer
 
         def by_env(array: np.ndarray) -> th.Tensor:
             """(n_steps, n_envs, ...) -> (n_envs * n_steps, ...), sequence-major."""
             return th.as_tensor(array.swapaxes(0, 1).reshape(-1, *array.shape[2:]), device=self.device)
 
-        observations = {key: by_env(value) for key, value in buffer.observations.items()}
         episode_starts = by_env(buffer.episode_starts)
-        initial_states = (
-            th.as_tensor(buffer.hidden_states_pi[0], device=self.device),
-            th.as_tensor(buffer.cell_states_pi[0], device=self.device),
-        )
-        features = self.policy.extract_nav_features(observations, initial_states, episode_starts)
-        return AuxBatch(
-            observations=observations,
-            features=features,
+        return SequenceData(
+            observations={key: by_env(value) for key, value in buffer.observations.items()},
             actions=by_env(buffer.actions).long().flatten(),
             rewards=None,
             env_rewards=None,
             episode_starts=episode_starts,
+            initial_states=(th.as_tensor(buffer.hidden_states_pi[0], device=self.device),
+                            th.as_tensor(buffer.cell_states_pi[0], device=self.device)),
+            trunk_starts=episode_starts,
             n_seq=self.n_envs,
             seq_len=self.n_steps,
         )
 
-    def _replay_batch(self, sequences: ReplaySequences) -> AuxBatch:
-        """Replay sequences -> tensors and one trunk pass from a zero LSTM state."""
+    def _replay_data(self, sequences: ReplaySequences) -> SequenceData:
+        """Replay sequences as tensors, each run from a zero LSTM state."""
         n_seq, seq_len = sequences.rewards.shape
-        observations = {key: th.as_tensor(value, device=self.device).flatten(0, 1) for key, value in sequences.observations.items()}
         episode_starts = th.as_tensor(sequences.episode_starts, device=self.device)
         # The state is already zero at row 0; a reset marked there too would only make
-        # lstm_over_episodes split the sequence into pieces for nothing.
+        # lstm_over_episodes (off the CPU) split the sequence into pieces for nothing.
         trunk_starts = episode_starts.clone()
         trunk_starts[:, 0] = 0.0
-        features = self.policy.extract_nav_features(observations, self.policy.zero_lstm_states(n_seq), trunk_starts.flatten())
-        return AuxBatch(
-            observations=observations,
-            features=features,
+        return SequenceData(
+            observations={key: th.as_tensor(value, device=self.device).flatten(0, 1)
+                          for key, value in sequences.observations.items()},
             actions=th.as_tensor(sequences.actions, device=self.device).flatten(),
             rewards=th.as_tensor(sequences.rewards, device=self.device).flatten(),
             env_rewards=th.as_tensor(sequences.env_rewards, device=self.device).flatten(),
             episode_starts=episode_starts.flatten(),
+            initial_states=self.policy.zero_lstm_states(n_seq),
+            trunk_starts=trunk_starts.flatten(),
             n_seq=n_seq,
             seq_len=seq_len,
         )
 
-    def _sequence_batch(self) -> AuxBatch | None:
-        """``replay_batch_size`` replay sequences of ``replay_sequence_length + 1`` rows and their
-        trunk pass, or None while the replay holds too few."""
+    def _trunk_pass(self, data: SequenceData) -> AuxBatch:
+        """``data`` with the policy's features of one trunk pass over it."""
+        features = self.policy.extract_nav_features(data.observations, data.initial_states, data.trunk_starts)
+        return AuxBatch(
+            observations=data.observations,
+            features=features,
+            actions=data.actions,
+            rewards=data.rewards,
+            env_rewards=data.env_rewards,
+            episode_starts=data.episode_starts,
+            n_seq=data.n_seq,
+            seq_len=data.seq_len,
+        )
+
+    def _rollout_batch(self) -> AuxBatch:
+        """The rollout (:meth:`_rollout_data`) with one trunk pass over it."""
+        return self._trunk_pass(self._rollout_data())
+
+    def _replay_batch(self, sequences: ReplaySequences) -> AuxBatch:
+        """Replay sequences (:meth:`_replay_data`) with one trunk pass over them."""
+        return self._trunk_pass(self._replay_data(sequences))
+
+    def _sequence_data(self) -> SequenceData | None:
+        """``replay_batch_size`` replay sequences of ``replay_sequence_length + 1`` rows, or None
+        while the replay holds too few."""
         length = self.replay_sequence_length
         sequences = self.replay_buffer.sample(self.replay_batch_size, length + 1, length)
-        return None if sequences is None else self._replay_batch(sequences)
+        return None if sequences is None else self._replay_data(sequences)
 
-    def _aux_losses(self, rollout_batch: AuxBatch) -> dict[str, th.Tensor]:
-        """Every task's weighted loss on its batch, by task name; logs ``aux/<name>`` (unweighted, and
-        the task's extras as ``aux/<name>/<key>``) and ``aux/total``.
-
-        Replay tasks are skipped while the replay holds too few sequences for them.
-        """
-        losses: dict[str, th.Tensor] = {}
-        shared_replay: AuxBatch | None = None
+    def _update_data(self) -> UpdateData:
+        """Everything one update reads, as tensors: the rollout, its advantages and returns, and
+        each aux task's batch (rollout, shared replay batch, own replay batch); the replay sampling
+        happens here. Replay tasks are left out while the replay holds too few sequences for them."""
+        rollout = self._rollout_data()
+        buffer = self.rollout_buffer
+        task_data: dict[str, SequenceData] = {}
+        shared_replay: SequenceData | None = None
         for name, task in self.aux_tasks.items():
             if task.data_source is DataSource.ROLLOUT:
-                batch = rollout_batch
+                data = rollout
             elif task.own_sampling:
                 sequences = task.sample(self.replay_buffer, self.replay_batch_size)
-                batch = None if sequences is None else self._replay_batch(sequences)
+                data = None if sequences is None else self._replay_data(sequences)
             elif self.replay_batching == "per_task":
-                batch = self._sequence_batch()
+                data = self._sequence_data()
             else:
                 if shared_replay is None:
-                    shared_replay = self._sequence_batch()
-                batch = shared_replay
-            if batch is None:
-                continue
-            result = task.loss(batch, self.policy)
+                    shared_replay = self._sequence_data()
+                data = shared_replay
+            if data is not None:
+                task_data[name] = data
+        return UpdateData(
+            rollout=rollout,
+            advantages=th.as_tensor(buffer.advantages.swapaxes(0, 1).flatten(), device=self.device),
+            returns=th.as_tensor(buffer.returns.swapaxes(0, 1).flatten(), device=self.device),
+            task_data=task_data,
+        )
+
+    def _aux_losses(self, data: UpdateData, rollout_batch: AuxBatch) -> dict[str, th.Tensor]:
+        """Every task's weighted loss on its batch, by task name, with one trunk pass per distinct
+        batch (the rollout's is ``rollout_batch``); logs ``aux/<name>`` (unweighted, and the task's
+        extras as ``aux/<name>/<key>``) and ``aux/total``."""
+        losses: dict[str, th.Tensor] = {}
+        batches = {id(data.rollout): rollout_batch}
+        for name, task_data in data.task_data.items():
+            if id(task_data) not in batches:
+                batches[id(task_data)] = self._trunk_pass(task_data)
+            result = self.aux_tasks[name].loss(batches[id(task_data)], self.policy)
             self.logger.record(f"aux/{name}", result.loss.item())
             for key, value in result.logs.items():
                 self.logger.record(f"aux/{name}/{key}", value)
@@ -525,23 +591,35 @@ class AuxA2C(A2C):
             return
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        batch = self._rollout_batch()
-        distribution, values = self.policy.action_dist_and_values(batch.features.lstm)
-        buffer = self.rollout_buffer
-        advantages = th.as_tensor(buffer.advantages.swapaxes(0, 1).flatten(), device=self.device)
-        returns = th.as_tensor(buffer.returns.swapaxes(0, 1).flatten(), device=self.device)
+        self._gradient_step(self._update_data())
 
-        policy_loss = -(advantages * distribution.log_prob(batch.actions)).mean()
-        value_loss = ((returns - values.flatten()) ** 2).mean()
+    def _update_loss(self, data: UpdateData) -> th.Tensor:
+        """The update's loss on ``data``: ``A2C loss + sum_i weight_i * aux_loss_i``, every term logged
+        (``train/*_loss``, ``aux/*``, and on every ``gradient_share_interval``-th update ``grad_norm/*``).
+
+        :raises ValueError: a loss is not finite (it would turn every weight into NaN)
+        """
+        batch = self._trunk_pass(data.rollout)
+        distribution, values = self.policy.action_dist_and_values(batch.features.lstm)
+        policy_loss = -(data.advantages * distribution.log_prob(batch.actions)).mean()
+        value_loss = ((data.returns - values.flatten()) ** 2).mean()
         entropy_loss = -distribution.entropy().mean()
         a2c_loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
-        aux_losses = self._aux_losses(batch)
+        aux_losses = self._aux_losses(data, batch)
         loss = a2c_loss + sum(aux_losses.values())
         if not th.isfinite(loss):
             raise ValueError(self._non_finite_loss_message(policy_loss, value_loss, entropy_loss, aux_losses))
         if self.gradient_share_interval is not None and self._n_updates % self.gradient_share_interval == 0:
             self._record_gradient_shares(a2c_loss, aux_losses)
+        self.logger.record("train/entropy_loss", entropy_loss.item())
+        self.logger.record("train/policy_loss", policy_loss.item())
+        self.logger.record("train/value_loss", value_loss.item())
+        return loss
 
+    def _gradient_step(self, data: UpdateData) -> None:
+        """Forward passes, losses, backward pass, clip and optimizer step on one update's data (the
+        compute an update cannot avoid: ``benchmarks/train_throughput.py`` times it alone as the floor)."""
+        loss = self._update_loss(data)
         self.policy.optimizer.zero_grad()
         loss.backward()
         grad_norm = th.nn.utils.clip_grad_norm_(self._trained_parameters(), self.max_grad_norm)
@@ -555,9 +633,6 @@ class AuxA2C(A2C):
         explained_var = explained_variance(self.rollout_buffer.values.flatten(), self.rollout_buffer.returns.flatten())
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/explained_variance", explained_var)
-        self.logger.record("train/entropy_loss", entropy_loss.item())
-        self.logger.record("train/policy_loss", policy_loss.item())
-        self.logger.record("train/value_loss", value_loss.item())
         self.logger.record("train/loss", loss.item())
         self.logger.record("train/grad_norm", grad_norm.item())  # before the clip to max_grad_norm
 
