@@ -86,8 +86,8 @@ def room_env_kwargs(dataset: Path, resolution: int = SMALL_RESOLUTION) -> dict:
 
 
 def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 0, resolution: int = SMALL_RESOLUTION,
-                  **kwargs) -> AuxA2C:
-    """An AuxA2C on the room with few envs, short rollouts and a small replay, on CPU; the
+                  device: str = "cpu", **kwargs) -> AuxA2C:
+    """An AuxA2C on the room with few envs, short rollouts and a small replay, on ``device``; the
     room's images are resized to ``resolution`` on load."""
     options = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4)
     options.update(kwargs)
@@ -98,7 +98,7 @@ def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 
         n_envs=n_envs,
         env_kwargs=room_env_kwargs(dataset, resolution),
         seed=seed,
-        device="cpu",
+        device=device,
         **options,
     )
 

@@ -91,22 +91,28 @@ def test_network_sizes_itself_from_the_resolution(resolution: int) -> None:
     assert features.conv.joint_conv.shape[1:] == policy.feature_shapes.joint_conv
 
 
-def test_lstm_over_episodes_matches_sb3_contrib_step_by_step() -> None:
+@pytest.mark.parametrize("implementation", ["_lstm_steps", "_lstm_over_pieces"])
+@pytest.mark.parametrize("n_layers", [1, 2])
+def test_lstm_over_episodes_matches_sb3_contrib_step_by_step(implementation: str, n_layers: int) -> None:
     from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 
-    from sb3_aux.aux_a2c.policies import lstm_over_episodes
+    from sb3_aux.aux_a2c import policies
 
     th.manual_seed(0)
-    lstm = th.nn.LSTM(6, 5)
+    lstm = th.nn.LSTM(6, 5, num_layers=n_layers)
     n_seq, seq_len = 4, 7
-    features = th.randn(n_seq * seq_len, 6)
-    states = (th.randn(1, n_seq, 5), th.randn(1, n_seq, 5))
+    features = th.randn(n_seq * seq_len, 6, requires_grad=True)
+    states = (th.randn(n_layers, n_seq, 5), th.randn(n_layers, n_seq, 5))
     starts = th.zeros(n_seq, seq_len)
     starts[0, 3] = starts[1, 0] = starts[2, 1] = starts[2, 6] = 1.0  # sequence 3 has none
     expected, expected_states = RecurrentActorCriticPolicy._process_sequence(features, states, starts.flatten(), lstm)
-    output, final_states = lstm_over_episodes(features, states, starts.flatten(), lstm)
+    output, final_states = getattr(policies, implementation)(features, states, starts.flatten(), lstm)
     assert th.allclose(output, expected, atol=1e-6)
     assert all(th.allclose(a, b, atol=1e-6) for a, b in zip(final_states, expected_states))
+    weights = list(lstm.parameters())
+    gradients = th.autograd.grad(output.square().sum(), [features, *weights])
+    expected_gradients = th.autograd.grad(expected.square().sum(), [features, *weights])
+    assert all(th.allclose(a, b, atol=1e-5) for a, b in zip(gradients, expected_gradients))
 
 
 @pytest.mark.parametrize(
@@ -127,3 +133,19 @@ def test_trunk_sizes_that_cannot_train_fail_clearly(option: str, value) -> None:
     with pytest.raises(ValueError, match=f"{option} must be a whole number >= 1, got {value!r}"):
         NavPolicy(navigation_observation_space(48), spaces.Discrete(5), lambda _progress: 1e-3,
                   features_extractor_kwargs={option: value})
+
+
+def test_acting_step_matches_sb3_contrib() -> None:
+    """NavPolicy's one-row LSTM step (acting) equals sb3-contrib's nn.LSTM call, resets included."""
+    from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
+
+    from sb3_aux.aux_a2c.policies import NavPolicy
+
+    th.manual_seed(0)
+    lstm = th.nn.LSTM(6, 5)
+    features, states = th.randn(4, 6), (th.randn(1, 4, 5), th.randn(1, 4, 5))
+    for episode_starts in (th.tensor([0.0, 1.0, 0.0, 1.0]), th.zeros(4)):
+        expected, expected_states = RecurrentActorCriticPolicy._process_sequence(features, states, episode_starts, lstm)
+        output, new_states = NavPolicy._process_sequence(features, states, episode_starts, lstm)
+        assert output.shape == expected.shape and th.allclose(output, expected, atol=1e-6)
+        assert all(a.shape == b.shape and th.allclose(a, b, atol=1e-6) for a, b in zip(new_states, expected_states))

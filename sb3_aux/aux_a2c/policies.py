@@ -29,13 +29,24 @@ POLICY_INPUT_KEYS = ("image", "goal", "last_action", "last_reward")
 """Observation keys the network reads; every other key (``depth``) is an aux-task target only."""
 
 
+def preferred_memory_format(device: th.device) -> th.memory_format:
+    """The layout the trunk's image batches take on ``device``: channels-last on a CPU (oneDNN's
+    convolutions run faster on it), PyTorch's default elsewhere."""
+    return th.channels_last if device.type == "cpu" else th.contiguous_format
+
+
 class ConvFeatures(NamedTuple):
     """Outputs of :class:`NavFeaturesExtractor` for a batch of N observations."""
 
     image_conv: th.Tensor
     """(N, C1, h1, w1) shared first conv on the observation image (C1=16, 20x20 at 84 px)."""
     goal_conv: th.Tensor
-    """(N, C1, h1, w1) the same conv on the goal image."""
+    """(N, C1, h1, w1) the same conv on the goal image: ``distinct_goal_conv[goal_of_row]``."""
+    distinct_goal_conv: th.Tensor
+    """(M, C1, h1, w1) the conv on each distinct goal of the batch (M <= N), once: a head on the
+    goal alone may run on these and index its output with ``goal_of_row``."""
+    goal_of_row: th.Tensor
+    """(N,) int64, the index in ``distinct_goal_conv`` of each sample's goal."""
     joint_conv: th.Tensor
     """(N, C2, h2, w2) the two maps concatenated, then two convs (C2=32, 9x9 at 84 px)."""
     pre_lstm: th.Tensor
@@ -114,11 +125,30 @@ class NavFeaturesExtractor(BaseFeaturesExtractor):
 
     def encode(self, observations: dict[str, th.Tensor]) -> ConvFeatures:
         """Preprocessed observations (images in [0, 1]) of N samples -> all conv-stage features."""
-        # One call for both images: the layer is shared, and one larger batch runs faster.
-        image_conv, goal_conv = self.shared_conv(th.cat([observations["image"], observations["goal"]])).chunk(2)
+        return self.encode_stacked(th.cat([observations["image"], observations["goal"]]), observations["last_action"],
+                                   observations["last_reward"])
+
+    def encode_stacked(self, images: th.Tensor, last_action: th.Tensor, last_reward: th.Tensor,
+                       goal_of_row: th.Tensor | None = None) -> ConvFeatures:
+        """:meth:`encode` of N samples whose preprocessed ``images`` are the N observation images, then
+        the goals: one call of the shared layer for both, which runs faster than two.
+
+        :param images: (N + M, 3, H, W): the N observation images, then M goal images
+        :param goal_of_row: (N,) index among the M goals of each sample's goal; None: M = N, in order
+        """
+        n_rows = last_action.shape[0]
+        # On a CPU channels-last maps run oneDNN's convolutions (and their backward) 1.5-3x faster
+        # here than NCHW ones; every later map keeps the layout. The values are the same. (The
+        # 3-channel images themselves are faster left as they are: their layout change costs more.)
+        first_conv = self.shared_conv(images).contiguous(memory_format=preferred_memory_format(images.device))
+        image_conv, distinct_goal_conv = first_conv[:n_rows], first_conv[n_rows:]
+        if goal_of_row is None:
+            goal_conv, goal_of_row = distinct_goal_conv, th.arange(n_rows, device=images.device)
+        else:
+            goal_conv = distinct_goal_conv[goal_of_row]
         joint_conv = self.joint_conv(th.cat([image_conv, goal_conv], dim=1))
-        pre_lstm = th.cat([self.fc(joint_conv), observations["last_action"], observations["last_reward"]], dim=1)
-        return ConvFeatures(image_conv, goal_conv, joint_conv, pre_lstm)
+        pre_lstm = th.cat([self.fc(joint_conv), last_action, last_reward], dim=1)
+        return ConvFeatures(image_conv, goal_conv, distinct_goal_conv, goal_of_row, joint_conv, pre_lstm)
 
     def forward(self, observations: dict[str, th.Tensor]) -> th.Tensor:
         """(N, ...) preprocessed observations -> (N, features_dim) LSTM input."""
@@ -128,17 +158,61 @@ class NavFeaturesExtractor(BaseFeaturesExtractor):
 def lstm_over_episodes(
     features: th.Tensor, lstm_states: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor, lstm: nn.LSTM
 ) -> tuple[th.Tensor, tuple[th.Tensor, th.Tensor]]:
-    """sb3-contrib's ``_process_sequence`` for training batches, without its per-step loop.
+    """sb3-contrib's ``_process_sequence`` (the same outputs and final states), faster.
 
-    Where an episode starts inside a sequence, sb3-contrib steps the LSTM one row at a time
-    (each step re-reading the weights, slow on a CPU). Here every episode piece becomes its own
-    sequence of one packed LSTM call: the same outputs, one fused pass.
+    Where an episode starts inside a sequence, sb3-contrib calls ``nn.LSTM`` once per row; on a
+    CPU each call re-lays the weights out for oneDNN, which costs more than the step itself. On a
+    CPU the rows are stepped here with the LSTM's equations (:func:`_lstm_steps`: one matrix product
+    for every row's input, one per row for the recurrence); elsewhere (CUDA: cuDNN takes packed
+    sequences natively) every episode piece is its own sequence of one packed call
+    (:func:`_lstm_over_pieces`). An LSTM these cannot run (projections, bidirectional, no biases,
+    dropout) goes to sb3-contrib's.
 
     :param features: (n_seq * seq_len, input_size) LSTM inputs, sequence-major
     :param lstm_states: (n_layers, n_seq, hidden) hidden and cell states before each sequence
     :param episode_starts: (n_seq * seq_len,) 1 where the state is reset before the row
     :return: (n_seq * seq_len, hidden) outputs and the (n_layers, n_seq, hidden) final states
     """
+    if lstm.proj_size or lstm.bidirectional or not lstm.bias or (lstm.dropout and lstm.training) or lstm.batch_first:
+        return RecurrentActorCriticPolicy._process_sequence(features, lstm_states, episode_starts, lstm)
+    if features.device.type == "cpu":
+        return _lstm_steps(features, lstm_states, episode_starts, lstm)
+    return _lstm_over_pieces(features, lstm_states, episode_starts, lstm)
+
+
+def _lstm_steps(
+    features: th.Tensor, lstm_states: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor, lstm: nn.LSTM
+) -> tuple[th.Tensor, tuple[th.Tensor, th.Tensor]]:
+    """:func:`lstm_over_episodes` row by row with PyTorch's LSTM equations (gates i, f, g, o), the
+    state zeroed before each episode start; shapes as there."""
+    n_seq = lstm_states[0].shape[1]
+    seq_len = features.shape[0] // n_seq
+    keep = (1.0 - episode_starts).view(n_seq, seq_len, 1)
+    layer_input = features
+    final_hidden, final_cell = [], []
+    for layer in range(lstm.num_layers):
+        weight_ih, weight_hh, bias_ih, bias_hh = (getattr(lstm, f"{name}_l{layer}")
+                                                  for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh"))
+        input_gates = th.addmm(bias_ih + bias_hh, layer_input, weight_ih.t()).view(n_seq, seq_len, -1)
+        hidden, cell = lstm_states[0][layer], lstm_states[1][layer]
+        outputs = []
+        for t in range(seq_len):
+            hidden, cell = keep[:, t] * hidden, keep[:, t] * cell
+            in_gate, forget_gate, cell_gate, out_gate = (input_gates[:, t] + hidden @ weight_hh.t()).chunk(4, dim=1)
+            cell = th.sigmoid(forget_gate) * cell + th.sigmoid(in_gate) * th.tanh(cell_gate)
+            hidden = th.sigmoid(out_gate) * th.tanh(cell)
+            outputs.append(hidden)
+        layer_input = th.stack(outputs, dim=1).flatten(end_dim=1)
+        final_hidden.append(hidden)
+        final_cell.append(cell)
+    return layer_input, (th.stack(final_hidden), th.stack(final_cell))
+
+
+def _lstm_over_pieces(
+    features: th.Tensor, lstm_states: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor, lstm: nn.LSTM
+) -> tuple[th.Tensor, tuple[th.Tensor, th.Tensor]]:
+    """:func:`lstm_over_episodes` with every episode piece as its own sequence of one packed
+    ``nn.LSTM`` call; shapes as there."""
     n_seq = lstm_states[0].shape[1]
     starts = episode_starts.reshape(n_seq, -1) > 0.5
     if not starts.any():
@@ -237,6 +311,14 @@ class NavPolicy(RecurrentActorCriticPolicy):
             lstm=self.lstm_output_dim,
         )
 
+    @staticmethod
+    def _process_sequence(
+        features: th.Tensor, lstm_states: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor, lstm: nn.LSTM
+    ) -> tuple[th.Tensor, tuple[th.Tensor, th.Tensor]]:
+        """sb3-contrib's, by :func:`lstm_over_episodes` (acting's one-row steps too: on a CPU a call of
+        ``nn.LSTM`` took about 3x the time of the step it computes)."""
+        return lstm_over_episodes(features, lstm_states, episode_starts, lstm)
+
     def zero_lstm_states(self, n_seq: int) -> tuple[th.Tensor, th.Tensor]:
         """Zero hidden and cell states, each (n_layers, n_seq, lstm_hidden_size)."""
         shape = (self.lstm_actor.num_layers, n_seq, self.lstm_actor.hidden_size)
@@ -255,8 +337,20 @@ class NavPolicy(RecurrentActorCriticPolicy):
         :param lstm_states: (n_layers, n_seq, hidden) state before each sequence's first step
         :param episode_starts: (n_seq * seq_len,) 1 where the LSTM state must be reset
         """
-        inputs = preprocess_obs({key: obs[key] for key in POLICY_INPUT_KEYS}, self.observation_space, self.normalize_images)
-        conv = self.features_extractor.encode(inputs)
+        # A goal stays the same for a whole episode: each run of equal goals in consecutive rows is
+        # convolved once (the same features, about half the first layer's work in an update). The
+        # images are stacked as stored (uint8) and converted once: converting each and stacking the
+        # floats would move four times the bytes.
+        goals = obs["goal"]
+        new_goal = th.ones(len(goals), dtype=th.bool, device=goals.device)
+        new_goal[1:] = (goals[1:] != goals[:-1]).flatten(start_dim=1).any(dim=1)
+        goal_of_row = th.cumsum(new_goal, dim=0) - 1
+        images = th.cat([obs["image"], goals[new_goal]]).float()
+        if self.normalize_images:
+            images.div_(255.0)  # in place: SB3's preprocess_obs values, without a second image-sized buffer
+        vectors = preprocess_obs({key: obs[key] for key in ("last_action", "last_reward")}, self.observation_space,
+                                 self.normalize_images)
+        conv = self.features_extractor.encode_stacked(images, vectors["last_action"], vectors["last_reward"], goal_of_row)
         lstm_out, new_states = lstm_over_episodes(conv.pre_lstm, lstm_states, episode_starts, self.lstm_actor)
         return NavFeatures(conv, lstm_out, new_states)
 

@@ -104,18 +104,27 @@ class AttentionReconstruction(AuxTask):
         self.decoder = ConvDecoder(channels, side, goal_shape[0], self.size, hidden_channels)
 
     def loss(self, batch: AuxBatch, policy: NavPolicy) -> AuxLoss:
-        phi_obs, phi_goal = batch.features.conv.image_conv, batch.features.conv.goal_conv
-        psi_obs, psi_goal = self.mask_generator(phi_obs), self.mask_generator(phi_goal)
+        conv = batch.features.conv
+        phi_obs, phi_goal, n_rows = conv.image_conv, conv.goal_conv, len(conv.image_conv)
+        # The goal's mask and its autoencoding depend on the goal alone: each distinct goal of the
+        # batch (a goal lasts an episode) is masked and decoded once, and indexed for its rows.
+        # One call per module over both inputs: fewer kernel launches, the same values.
+        masks = self.mask_generator(th.cat([phi_obs, conv.distinct_goal_conv]))
+        psi_obs, psi_goal = masks[:n_rows], masks[n_rows:][conv.goal_of_row]
         combined = combine_attended(phi_obs, phi_goal, psi_obs, psi_goal)
-        # One decoder pass over both inputs: half the kernel launches, same result.
-        decoded = self.decoder(th.cat([combined, phi_goal]))
-        goal = batch.observations["goal"]
+        decoded = self.decoder(th.cat([combined, conv.distinct_goal_conv]))
+        # The target of each distinct goal, from its first row.
+        n_goals = len(conv.distinct_goal_conv)
+        rows = th.arange(n_rows, device=phi_obs.device)
+        first_rows = rows.new_full((n_goals,), n_rows).scatter_reduce_(0, conv.goal_of_row, rows, reduce="amin")
+        goal = batch.observations["goal"][first_rows]
         if self.reduction == "sum":
             decoded = F.interpolate(decoded, size=goal.shape[-2:], mode="nearest")
             goal = goal.float() / 255.0
         else:
             goal = pooled_image(goal, self.size) / 255.0
-        reconstructed, autoencoded = decoded.chunk(2)
+        goal = goal[conv.goal_of_row]
+        reconstructed, autoencoded = decoded[:n_rows], decoded[n_rows:][conv.goal_of_row]
         terms = attention_loss_terms(reconstructed, autoencoded, goal, psi_goal, self.reduction)
         mean_terms = AttentionLossTerms(*(term.mean() for term in terms))
         loss = mean_terms.reconstruction + mean_terms.autoencoder + self.lambda_m * mean_terms.mask_l1
