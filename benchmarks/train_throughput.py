@@ -14,7 +14,7 @@ machine falls on both alike; the ratio new/old of the medians is the figure that
 
 ``--profile PRESET`` samples one worker per tree with py-spy and prints where the time of its ``learn``
 calls goes (acting, environment, replay add, update data, update forward, backward, optimizer + clip,
-other: callbacks, logging) as shares.
+other: callbacks, logging) as shares (py-spy: ``pip install -e ".[benchmarks]"``).
 
 Targets (issue 52, same-run ratios): ours >= 2x the baseline; ours >= 0.75 of its floor; ours / paac
 >= 0.7; houses >= 0.8x the dataset env.
@@ -32,6 +32,7 @@ import json
 import os
 import pathlib
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -169,6 +170,8 @@ def profile_category(stack: list[str]) -> str:
 
 def profile(tree: pathlib.Path, spec: dict) -> dict[str, float]:
     """Shares of the sampled time per :data:`PROFILE_CATEGORIES` for one worker run under py-spy."""
+    if shutil.which("py-spy") is None:
+        raise SystemExit('--profile samples with py-spy, which is not installed: pip install -e ".[benchmarks]"')
     command, env = worker_command(tree, {**spec, "profile": True})
     with tempfile.TemporaryDirectory() as folder:
         output = pathlib.Path(folder) / "stacks.txt"
