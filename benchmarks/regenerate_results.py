@@ -375,8 +375,8 @@ SECTIONS = (
     real_tau01_section("realtau01-paac-halflr", REAL_TAU01_1M_HALF_RATE, seeds=(4, 5), methods=("paac",),
                        groups=one_run_each(("paac",), (4, 5))),
     # Issue 51: Eq. 8's two scales on today's Ours, a seed of each at a time.
-    *(Section(f"fidelity-scale-{reduction}", "runs/fidelity", ("ours",), (1, 2), attention_scale(reduction),
-              records="docs/results/runs/fidelity", groups=one_run_each(("ours",), (1, 2)))
+    *(Section(f"fidelity-scale-{reduction}", "runs/fidelity", ("ours",), (1, 2, 3), attention_scale(reduction),
+              records="docs/results/runs/fidelity", groups=one_run_each(("ours",), (1, 2, 3)))
       for reduction in ("sum", "mean")),
 )
 
