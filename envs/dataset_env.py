@@ -21,6 +21,7 @@ import functools
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -265,6 +266,27 @@ class DatasetNavEnv(LatticeNavEnv):
         if verbose and announcement not in _announced:
             _announced.add(announcement)
             print(announcement)
+
+    def set_augment(self, augment: bool) -> None:
+        """Show augmented images from the next view on (``True``) or the images as stored
+        (``False``): what :class:`~sb3_aux.common.callbacks.AugmentationScheduleCallback` switches
+        during a run. Turned on, it augments as ``augment=True`` would have from the start (the
+        file's stored copies, else A2C-VN's ranges made on the fly); it draws nothing from the
+        generator, so that switching is the same in a resumed run."""
+        if not isinstance(augment, (bool, np.bool_)):
+            raise ValueError(f"set_augment takes True or False, got {augment!r}")
+        if augment and self._file is None and not hasattr(self, "_augmenter"):
+            self._open_stored_augmentations()
+            self._augmenter = Augmenter(self.resolution, self.resolution, AugmentationConfig())
+        self.augment = bool(augment)
+
+    def get_state(self) -> dict[str, Any]:
+        """:meth:`LatticeNavEnv.get_state`, and whether images are augmented (a schedule may have switched it)."""
+        return {**super().get_state(), "augment": self.augment}
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        self.set_augment(state["augment"])
+        super().set_state(state)
 
     def _open_stored_augmentations(self) -> None:
         """Keep this env's own read-only handle on the file's augmented arrays, if it has them."""

@@ -98,6 +98,17 @@ def test_learning_starts_fills_the_replay_before_the_first_update(room_dataset) 
         small_learner(room_dataset, "paac", learning_starts=-1)
 
 
+def test_learning_rate_drops_multiply_the_rate_from_their_frame_on(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac", learning_rate_drops=[[20, 0.5], [30, 0.5]], learning_rate_decay_frames=None)
+    rates = []
+    for _ in range(4):  # updates after 10, 20, 30 and 40 frames
+        model.learn(10, reset_num_timesteps=False)
+        rates.append(model.logger.name_to_value["train/learning_rate"])
+    assert rates == pytest.approx([7e-4, 3.5e-4, 1.75e-4, 1.75e-4])
+    model.save(tmp_path / "model.zip")
+    assert AuxA2C.load(tmp_path / "model.zip", device="cpu").learning_rate_drops == [[20.0, 0.5], [30.0, 0.5]]
+
+
 @pytest.mark.parametrize("options, message", [
     ({"replay_buffer_size": 0}, "replay_buffer_size must be a whole number >= 1, got 0"),
     ({"replay_batch_size": -1}, "replay_batch_size must be a whole number >= 1, got -1"),
@@ -109,6 +120,10 @@ def test_learning_starts_fills_the_replay_before_the_first_update(room_dataset) 
      "replay_buffer_size=60 rows kept per environment; give a replay_buffer_size > 60"),
     ({"learning_rate_decay_frames": 0}, "learning_rate_decay_frames must be > 0 frames, or None for no decay, got 0"),
     ({"replay_batching": "each"}, "replay_batching must be one of 'shared', 'per_task'"),
+    ({"learning_rate_drops": {3e6: 0.5}}, "learning_rate_drops must be a list of [frames, factor] pairs"),
+    ({"learning_rate_drops": [[3e6, 0]]}, "learning_rate_drops: a factor must be > 0, got 0"),
+    ({"learning_rate_drops": [[-1, 0.5]]}, "learning_rate_drops frames must be a number >= 0, got -1"),
+    ({"learning_rate_drops": [3e6]}, "learning_rate_drops: each entry is a [frames, factor] pair"),
     ({"gradient_share_interval": 0}, "gradient_share_interval must be a whole number >= 1, got 0"),
     ({"gamma": float("nan")}, "gamma must be a number in [0, 1], got nan"),
     ({"gamma": 5}, "gamma must be a number in [0, 1], got 5"),

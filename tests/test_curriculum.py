@@ -1,14 +1,16 @@
-"""The curricula over the environments' complexity tau: the paper's fixed ramp and the success gate."""
+"""The schedules over the environments: complexity tau (the paper's fixed ramp, the success gate) and augmentation."""
 
 from __future__ import annotations
 
 import gymnasium as gym
+import numpy as np
 import pytest
 from aux_helpers import room_dataset, room_env_kwargs, small_learner  # noqa: F401
+from stable_baselines3 import A2C
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_aux.aux_a2c import AuxA2C
-from sb3_aux.common import CurriculumCallback, SuccessGatedCurriculumCallback
+from sb3_aux.common import AugmentationScheduleCallback, CurriculumCallback, SuccessGatedCurriculumCallback
 from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
 
 
@@ -130,3 +132,37 @@ def test_fixed_curriculum_rejects_bad_settings(kwargs: dict, message: str) -> No
     with pytest.raises(ValueError) as error:
         CurriculumCallback(**kwargs)
     assert message in str(error.value)
+
+
+def test_success_gate_waits_for_hold_frames(room_dataset) -> None:  # noqa: F811
+    """The same successes that raise tau three times (test above) raise it not at all before hold_frames."""
+    model = small_learner(room_dataset, "paac")
+    gate = SuccessGatedCurriculumCallback(start=0.1, end=1.0, step=0.4, threshold=0.9, window=4, hold_frames=10**6)
+    _drive(model, gate, ShortestPathAgent(model.env), steps=400)
+    assert gate.raised_at == [] and gate.tau == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="hold_frames must be"):
+        SuccessGatedCurriculumCallback(hold_frames=-1)
+
+
+@pytest.mark.parametrize("start_frames, augmented", [(20, True), (1000, False)])
+def test_augmentation_schedule_switches_at_its_frame(room_dataset, start_frames: int, augmented: bool) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")  # 2 envs x 5 steps: rollouts start at 0, 10, 20, 30 frames
+    schedule = AugmentationScheduleCallback(start_frames=start_frames)
+    model.learn(40, callback=schedule)
+    assert model.env.get_attr("augment") == [augmented] * 2
+    assert model.logger.name_to_value["augmentation/on"] == float(augmented)
+    env = model.env.envs[0].unwrapped
+    stored = env._data.images[0]
+    assert (not np.array_equal(env._view_of_image(0)[0], stored)) == augmented
+    copy = gym.make("VisNav-Real-v0", **room_env_kwargs(room_dataset)).unwrapped
+    copy.reset(seed=1)
+    copy.set_state(env.get_state())  # a resumed run's environment: augmented as the saved one was
+    assert copy.augment == augmented
+
+
+def test_augmentation_schedule_needs_the_dataset_env() -> None:
+    model = A2C("MlpPolicy", make_vec_env("CartPole-v1", n_envs=1), n_steps=5)
+    with pytest.raises(ValueError, match="it is for VisNav-Real-v0"):
+        model.learn(10, callback=AugmentationScheduleCallback(start_frames=0))
+    with pytest.raises(ValueError, match="start_frames must be"):
+        AugmentationScheduleCallback(start_frames=-5)

@@ -167,6 +167,29 @@ def _check_learner_numbers(gamma: float, ent_coef: float, vf_coef: float, max_gr
             raise ValueError(f"{name} must be > 0, got {value!r}")
 
 
+def _checked_learning_rate_drops(drops: Sequence[Sequence[float]] | None) -> list[list[float]] | None:
+    """``learning_rate_drops`` as ``[[frames, factor], ...]`` (as JSON keeps them in a saved model), or None.
+
+    :raises ValueError: an entry is no (frames >= 0, factor > 0) pair of finite numbers
+    """
+    if drops is None:
+        return None
+    example = "e.g. [[3000000, 0.5]] halves the learning rate from 3M frames on"
+    if isinstance(drops, (str, bytes)) or not isinstance(drops, Sequence):
+        raise ValueError(f"learning_rate_drops must be a list of [frames, factor] pairs ({example}), got {drops!r}")
+    checked = []
+    for entry in drops:
+        if isinstance(entry, (str, bytes)) or not isinstance(entry, Sequence) or len(entry) != 2:
+            raise ValueError(f"learning_rate_drops: each entry is a [frames, factor] pair ({example}), got {entry!r}")
+        frames, factor = entry
+        check_number("learning_rate_drops frames", frames, 0)
+        check_number("learning_rate_drops factor", factor, 0)
+        if factor == 0:  # every later update would change nothing
+            raise ValueError(f"learning_rate_drops: a factor must be > 0, got {factor!r} ({example})")
+        checked.append([float(frames), float(factor)])
+    return checked
+
+
 def _check_options(
     n_steps: int,
     learning_rate_decay_frames: float | None,
@@ -243,6 +266,9 @@ class AuxA2C(A2C):
     :param learning_rate_decay_frames: the learning rate is further multiplied by
         ``1 - frames / learning_rate_decay_frames`` (Table 1: toward 0 over 4e7 frames, whatever
         the length of the run); None disables it
+    :param learning_rate_drops: ``[[frames, factor], ...]``: from each ``frames`` on, the learning
+        rate is further multiplied by its ``factor`` (e.g. ``[[3e6, 0.5]]``: half from 3M frames on);
+        None: no drops
     :param n_steps: rollout length per environment
     :param gamma: discount
     :param ent_coef: entropy weight
@@ -283,6 +309,7 @@ class AuxA2C(A2C):
         env: GymEnv | str | None,
         learning_rate: float | Schedule = 7e-4,
         learning_rate_decay_frames: float | None = 4e7,
+        learning_rate_drops: Sequence[Sequence[float]] | None = None,
         n_steps: int = 20,
         gamma: float = 0.99,
         ent_coef: float = 0.001,
@@ -347,6 +374,7 @@ class AuxA2C(A2C):
             _init_setup_model=False,
         )
         self.learning_rate_decay_frames = learning_rate_decay_frames
+        self.learning_rate_drops = _checked_learning_rate_drops(learning_rate_drops)
         self.aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights, aux_options)
         self.replay_buffer_size = replay_buffer_size
         self.replay_batch_size = replay_batch_size
@@ -431,10 +459,14 @@ class AuxA2C(A2C):
         return True
 
     def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
-        """SB3's schedule, times the linear decay over ``learning_rate_decay_frames`` frames."""
+        """SB3's schedule, times the linear decay over ``learning_rate_decay_frames`` frames and the
+        factors of the ``learning_rate_drops`` passed."""
         learning_rate = self.lr_schedule(self._current_progress_remaining)
         if self.learning_rate_decay_frames is not None:
             learning_rate *= max(0.0, 1.0 - self.num_timesteps / self.learning_rate_decay_frames)
+        for frames, factor in self.learning_rate_drops or ():
+            if self.num_timesteps >= frames:
+                learning_rate *= factor
         self.logger.record("train/learning_rate", learning_rate)
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
             update_learning_rate(optimizer, learning_rate)

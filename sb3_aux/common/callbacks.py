@@ -90,6 +90,8 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     :param step: how much tau rises each time the gate opens (> 0)
     :param threshold: training success rate that opens the gate, in (0, 1]
     :param window: episodes at the current tau that the success rate is taken over (>= 1)
+    :param hold_frames: the gate stays shut until this many frames (``model.num_timesteps``) are
+        trained: tau is held at ``start`` for a first phase, then rises as the learner succeeds
     """
 
     def __init__(
@@ -99,6 +101,7 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         step: float = 0.1,
         threshold: float = 0.4,
         window: int = 500,
+        hold_frames: int = 0,
         verbose: int = 0,
     ):
         super().__init__(verbose)
@@ -110,6 +113,11 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             raise ValueError(f"SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got {threshold}")
         if window < 1:
             raise ValueError(f"SuccessGatedCurriculumCallback: window must be >= 1 episode, got {window}")
+        try:
+            check_number("hold_frames", hold_frames, 0)
+        except ValueError as error:
+            raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from error
+        self.hold_frames = hold_frames
         self.tau = start
         self.end = end
         self.step = step
@@ -136,7 +144,9 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         self._counts = None if state["counts"] is None else state["counts"].copy()
 
     def _on_rollout_start(self) -> None:
-        if len(self.successes) == self.successes.maxlen and np.mean(self.successes) >= self.threshold and self.tau < self.end:
+        gate_open = (self.num_timesteps >= self.hold_frames and len(self.successes) == self.successes.maxlen
+                     and np.mean(self.successes) >= self.threshold)
+        if gate_open and self.tau < self.end:
             # Rounding keeps repeated float steps on the decimal grid: 0.6 + 4 x 0.1 would miss 1.0 by 1e-16.
             self.tau = min(round(self.tau + self.step, 10), self.end)
             self.raised_at.append((self.num_timesteps, self.tau))
@@ -164,6 +174,37 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     def _on_rollout_end(self) -> None:
         if self.successes:
             self.logger.record("curriculum/success_rate", float(np.mean(self.successes)))
+
+
+class AugmentationScheduleCallback(BaseCallback):
+    """Shows the environments the images as stored for a first phase, then augmented ones: before
+    every rollout it calls their ``set_augment(num_timesteps >= start_frames)`` (``VisNav-Real-v0``,
+    docs/ENVIRONMENTS.md) and logs ``augmentation/on``. The switch follows from the frame count
+    alone, so a resumed run switches at the same frame.
+
+    :param start_frames: frames (``model.num_timesteps``) from which images are augmented
+    """
+
+    def __init__(self, start_frames: int, verbose: int = 0):
+        super().__init__(verbose)
+        try:
+            check_number("start_frames", start_frames, 0)
+        except ValueError as error:
+            raise ValueError(f"AugmentationScheduleCallback: {error}") from error
+        self.start_frames = start_frames
+
+    def _init_callback(self) -> None:
+        if not self.training_env.has_attr("set_augment"):
+            raise ValueError("AugmentationScheduleCallback switches the environments' set_augment(), which these "
+                             "lack: it is for VisNav-Real-v0 (the dataset env); leave it out for other environments")
+
+    def _on_rollout_start(self) -> None:
+        augment = self.num_timesteps >= self.start_frames
+        self.training_env.env_method("set_augment", augment)
+        self.logger.record("augmentation/on", float(augment))
+
+    def _on_step(self) -> bool:
+        return True
 
 
 DEFAULT_RESUME_CHECKPOINT_FRAMES = 250_000
