@@ -137,9 +137,10 @@ class NavFeaturesExtractor(BaseFeaturesExtractor):
         :param goal_of_row: (N,) index among the M goals of each sample's goal; None: M = N, in order
         """
         n_rows = last_action.shape[0]
-        # On a CPU channels-last maps run oneDNN's convolutions (and their backward) 1.5-3x faster
-        # here than NCHW ones; every later map keeps the layout. The values are the same. (The
-        # 3-channel images themselves are faster left as they are: their layout change costs more.)
+        # On a CPU oneDNN ran these convolutions (and their backward) 1.5-3x faster on channels-last
+        # maps than on NCHW ones, measured alone (a few % of a whole update); every later map keeps
+        # the layout, and the values are the same. The 3-channel images are left as they are: their
+        # layout change cost more than it saved.
         first_conv = self.shared_conv(images).contiguous(memory_format=preferred_memory_format(images.device))
         image_conv, distinct_goal_conv = first_conv[:n_rows], first_conv[n_rows:]
         if goal_of_row is None:
