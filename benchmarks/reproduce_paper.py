@@ -10,7 +10,9 @@
     python benchmarks/reproduce_paper.py --fine-tune tau0.1 1000000 --frames 300000 --gated-curriculum 0.1 0.1 0.8
     python benchmarks/reproduce_paper.py --fine-tune LONG-LABEL_SUFFIX 500000 --fine-tune-label section51 ...   # a chain's short name
 
-Every run is ``sb3-aux train --method M --env E -f LOG_ROOT/M --seed S -n FRAMES`` (through
+Every run is ``sb3-aux train --method M --paper --env E -f LOG_ROOT/M --seed S -n FRAMES``: the paper's
+configuration (``zoo_configs/paper/``) that every section of RESULTS started from, with the flags below
+over it (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
 notebooks read the same runs). Each finished run's model is evaluated on the fixed task list
 (``--eval-episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
@@ -823,7 +825,8 @@ def main() -> None:
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
     plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),
                                hyperparams=hyperparams, env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
-                               eval_envs=args.eval_envs, train_args=("--num-threads", str(args.threads), *checkpoint_args))
+                               eval_envs=args.eval_envs, train_args=("--num-threads", str(args.threads), *checkpoint_args),
+                               paper=True)  # every section's runs: the paper's files, with the flags above over them
              for env_id in args.envs}
 
     def method_plan(env_id: str, method: str) -> runs.Plan:

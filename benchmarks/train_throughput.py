@@ -28,6 +28,7 @@ from __future__ import annotations
 import argparse
 import collections
 import contextlib
+import inspect
 import json
 import os
 import pathlib
@@ -98,8 +99,12 @@ def worker(spec: dict) -> dict:
         env = make_vec_env(spec["env"], n_envs=N_ENVS, seed=0, env_kwargs=env_kwargs)
         model = A2C("MultiInputPolicy", env, seed=0, device=spec["device"])
     else:
+        # One workload on every commit: the environments as built (full difficulty, augmented images), so
+        # the default recipe's schedules are off where the commit has them.
+        schedules = {name: None for name in ("curriculum", "augmentation_start")
+                     if name in inspect.signature(AuxA2C.__init__).parameters}
         model = AuxA2C("NavPolicy", spec["env"], aux_tasks=spec["learner"], env_kwargs=env_kwargs, seed=0,
-                       device=spec["device"])
+                       device=spec["device"], **schedules)
     model.learn(spec["warmup_frames"])
     rates = []
     piece = spec["frames"] // spec["segments"]

@@ -59,10 +59,10 @@ import yaml
 
 from sb3_aux.cli import main as sb3_aux_main
 from sb3_aux.common import resume
-from sb3_aux.common.files import atomic_copy, atomic_path, atomic_write_text
+from sb3_aux.common.files import atomic_copy, atomic_path, atomic_write_text, read_run_yaml
 from sb3_aux.evaluation import METRIC_NAMES, NavigationMetrics, evaluate_navigation
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS, load_model, reference_agent
-from sb3_aux.zoo import TRAINING_LOCK, method_config_path
+from sb3_aux.zoo import PAPER_CONFIG_FOLDER, TRAINING_LOCK, method_config_path
 
 METHOD_TITLES = {
     "paac": "PAAC",
@@ -89,36 +89,6 @@ MODEL_RECORD = "model.json"
 zip's ``sha256`` and ``bytes``."""
 
 
-class _ZooYamlLoader(yaml.SafeLoader):
-    """YAML's safe loader, plus the two Python tags rl-zoo3's ``args.yml`` / ``config.yml`` use: an
-    OrderedDict as a list of pairs, and a tuple. Any other Python tag is refused: a file from
-    elsewhere (an archived run) cannot make loading it run code, as rl-zoo3's own
-    ``yaml.unsafe_load`` would."""
-
-
-def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[str, Any]:
-    (pairs,) = loader.construct_sequence(node, deep=True)
-    return dict(pairs)
-
-
-_ZooYamlLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict)
-_ZooYamlLoader.add_constructor("tag:yaml.org,2002:python/tuple", yaml.FullLoader.construct_python_tuple)
-
-
-def _read_yaml(path: Path) -> dict[str, Any]:
-    """A run's ``args.yml`` or ``config.yml``.
-
-    :raises ValueError: the file asks for a Python object other than rl-zoo3's OrderedDict
-    """
-    try:
-        return dict(yaml.load(path.read_text(), Loader=_ZooYamlLoader) or {})
-    except yaml.constructor.ConstructorError as error:
-        where = f", line {error.problem_mark.line + 1}" if error.problem_mark else ""
-        raise ValueError(f"{path}{where}: {error.problem}; sb3-aux reads run files with YAML's "
-                         "safe loader, which builds no Python object but rl-zoo3's OrderedDicts and tuples: this file was not "
-                         "written by rl-zoo3, or was changed since. Restore the run's own file, or drop the run") from None
-
-
 @dataclasses.dataclass(frozen=True)
 class Run:
     """One rl-zoo3 run directory, ``<log_root>/<label>/<algo>/<env>_<id>/``."""
@@ -136,7 +106,7 @@ class Run:
         args_files = sorted(path.glob("*/args.yml"))
         if not args_files:
             raise FileNotFoundError(f"{path} is not an rl-zoo3 run directory (no <env>/args.yml in it)")
-        return cls(path, _read_yaml(args_files[0]), _read_yaml(args_files[0].with_name("config.yml")))
+        return cls(path, read_run_yaml(args_files[0]), read_run_yaml(args_files[0].with_name("config.yml")))
 
     @property
     def label(self) -> str:
@@ -174,13 +144,26 @@ class Run:
 
     @property
     def env_kwargs(self) -> dict[str, Any]:
+        """The ``--env-kwargs`` given."""
         return dict(self.args.get("env_kwargs") or {})
 
     @property
+    def training_env_kwargs(self) -> dict[str, Any]:
+        """The keyword arguments its environments were built with: the hyperparameter file's
+        ``env_kwargs`` updated by ``--env-kwargs`` (``config.yml`` keeps them merged)."""
+        return {**dict(self.config.get("env_kwargs") or {}), **self.env_kwargs}
+
+    @property
+    def paper(self) -> bool:
+        """Whether it trained the paper's configuration (``sb3-aux train --paper``): a file of
+        ``zoo_configs/paper/``, or any made before the default recipe existed (no ``curriculum`` key)."""
+        return Path(str(self.args.get("conf_file") or "")).parent.name == PAPER_CONFIG_FOLDER or "curriculum" not in self.config
+
+    @property
     def max_episode_steps(self) -> int:
-        """The step limit of its training episodes: ``--env-kwargs max_episode_steps``, else the
-        env's registered one."""
-        return int(self.env_kwargs.get("max_episode_steps") or gym.spec(self.env_id).max_episode_steps)
+        """The step limit of its training episodes: ``max_episode_steps`` among its environments'
+        keyword arguments, else the env's registered one."""
+        return int(self.training_env_kwargs.get("max_episode_steps") or gym.spec(self.env_id).max_episode_steps)
 
     @property
     def hyperparams(self) -> dict[str, Any]:
@@ -314,11 +297,11 @@ def _zoo_items(values: Mapping[str, Any]) -> list[str]:
     return [f"{key}:{value!r}" for key, value in values.items()]
 
 
-def _budget(method: str, env_id: str, frames: int | None) -> int:
+def _budget(method: str, env_id: str, frames: int | None, paper: bool = False) -> int:
     """The frames a run of ``method`` trains: ``frames``, else its hyperparameter file's budget."""
     if frames is not None:
         return frames
-    return int(yaml.safe_load(method_config_path(method).read_text())[env_id]["n_timesteps"])
+    return int(yaml.safe_load(method_config_path(method, paper=paper).read_text())[env_id]["n_timesteps"])
 
 
 def _same_path(a: Path | None, b: str | Path | None) -> bool:
@@ -345,6 +328,8 @@ class RunSpec:
     """``-i``: continue training this saved model (fine-tuning)."""
     extra_args: Sequence[str] = ()
     """Other ``sb3-aux train`` flags; they should not change what is trained (``--num-threads``)."""
+    paper: bool = False
+    """``--paper``: the paper's configuration (``zoo_configs/paper/<method>.yml``), not the default recipe."""
 
     @property
     def method_name(self) -> str:
@@ -353,8 +338,8 @@ class RunSpec:
     def argv(self, log_root: str | Path) -> list[str]:
         """The ``sb3-aux train`` arguments of this run under ``log_root``."""
         folder = Path(log_root) / self.label
-        argv = ["train", "--method", self.method_name, "--env", self.env_id, "-f", str(folder), "--seed", str(self.seed),
-                "-tb", str(folder / "tensorboard"), "--eval-freq", "-1"]
+        argv = ["train", "--method", self.method_name, *(["--paper"] if self.paper else []), "--env", self.env_id,
+                "-f", str(folder), "--seed", str(self.seed), "-tb", str(folder / "tensorboard"), "--eval-freq", "-1"]
         if self.frames is not None:
             argv += ["-n", str(self.frames)]
         if self.hyperparams:
@@ -366,12 +351,13 @@ class RunSpec:
         return argv + list(self.extra_args)
 
     def matches(self, run: Run) -> bool:
-        """Whether ``run`` has these settings: environment, seed, frame budget, ``-params``,
-        ``--env-kwargs`` and ``-i`` (not ``extra_args``)."""
+        """Whether ``run`` has these settings: environment, seed, configuration (the recipe or the
+        paper's), frame budget, ``-params``, ``--env-kwargs`` and ``-i`` (not ``extra_args``)."""
         return (
             run.env_id == self.env_id
             and run.seed == self.seed
-            and run.frames == _budget(self.method_name, self.env_id, self.frames)
+            and run.paper == self.paper
+            and run.frames == _budget(self.method_name, self.env_id, self.frames, self.paper)
             and run.hyperparams == dict(self.hyperparams)
             and run.env_kwargs == dict(self.env_kwargs)
             and _same_path(run.trained_agent, self.trained_agent)
@@ -723,7 +709,7 @@ def evaluate_run(
     checkpoint: int | None = None,
 ) -> NavigationMetrics:
     """:func:`~sb3_aux.evaluation.evaluate_navigation` of the run's saved model on its environment,
-    built with the run's ``--env-kwargs`` updated by ``env_kwargs``.
+    built with the run's own environment settings (:attr:`Run.training_env_kwargs`) updated by ``env_kwargs``.
 
     :param n_envs: environments playing the task list at once (batched predictions)
     :param checkpoint: evaluate the checkpoint saved at these frames (:attr:`Run.checkpoints`) instead
@@ -739,7 +725,7 @@ def evaluate_run(
                              f"{', '.join(f'{frames:,}' for frames in run.checkpoints) or 'none'} (train it with "
                              "--save-freq for checkpoints)")
         model_path = run.checkpoints[checkpoint]
-    kwargs = {**run.env_kwargs, **(env_kwargs or {})}
+    kwargs = {**run.training_env_kwargs, **(env_kwargs or {})}
     model = load_model(str(model_path), run.algo, device, run.env_id, kwargs)
     with _made_envs(run.env_id, kwargs, n_envs) as envs:
         return evaluate_navigation(model, envs, n_episodes=n_episodes, seed=seed, deterministic=deterministic)
@@ -861,6 +847,8 @@ class Plan:
     """Environments playing the task list at once (batched predictions, see :func:`evaluate_run`)."""
     window: int = 100
     """Episodes per point of the learning curves."""
+    paper: bool = False
+    """Train the paper's configurations (``sb3-aux train --paper``) rather than the default recipe."""
 
     def train_or_load(self, label: str, env_id: str, method: str | None = None, pretrained: Sequence[Run] = ()) -> list[Run]:
         """One :func:`train_or_load` run per seed; with ``pretrained`` (one run per seed, same
@@ -872,8 +860,8 @@ class Plan:
         if pretrained and len(pretrained) != len(self.seeds):
             raise ValueError(f"pretrained has {len(pretrained)} runs for {len(self.seeds)} seeds")
         sources = [run.model_path for run in pretrained] if pretrained else [None] * len(self.seeds)
-        return [RunSpec(label, env_id, seed, self.frames, method, self.hyperparams, self.env_kwargs, source, self.train_args)
-                for seed, source in zip(self.seeds, sources)]
+        return [RunSpec(label, env_id, seed, self.frames, method, self.hyperparams, self.env_kwargs, source, self.train_args,
+                        self.paper) for seed, source in zip(self.seeds, sources)]
 
     def evaluate(self, runs: Sequence[Run]) -> list[NavigationMetrics]:
         """:func:`evaluate_run` of each run on the plan's task list."""

@@ -27,6 +27,7 @@ from typing import Any
 
 import filelock
 import optuna
+import yaml
 import rl_zoo3
 import rl_zoo3.train
 from rl_zoo3.exp_manager import ExperimentManager
@@ -38,14 +39,17 @@ from sb3_aux.aux_tasks import AUX_TASK_PRESETS, METHOD_PRESETS
 from sb3_aux.common import resume
 from sb3_aux.common.callbacks import DEFAULT_RESUME_CHECKPOINT_FRAMES, ResumeCheckpointCallback
 from sb3_aux.common.checks import check_count
+from sb3_aux.common.files import read_run_yaml
 from sb3_aux.registration import ENVIRONMENTS
 
 ALGO_NAME = "aux_a2c"
 """The ``--algo`` name of :class:`~sb3_aux.aux_a2c.AuxA2C` in rl-zoo3."""
 
 ZOO_CONFIG_DIR = Path(str(importlib.resources.files("sb3_aux.zoo_configs")))
-"""The rl-zoo3 hyperparameter files (``<method>.yml``): the repository's ``zoo_configs/``,
-installed as package data."""
+"""The rl-zoo3 hyperparameter files (``<method>.yml``: the default recipe; ``paper/<method>.yml``:
+the paper's literal configuration): the repository's ``zoo_configs/``, installed as package data."""
+PAPER_CONFIG_FOLDER = "paper"
+"""The folder of ``ZOO_CONFIG_DIR`` with the paper's configurations (``sb3-aux train --paper``)."""
 
 METHODS = METHOD_PRESETS
 """Methods with a hyperparameter file: the paper's configurations (aux-task presets)."""
@@ -59,14 +63,14 @@ TRAINING_LOCK = ".training.lock"
 """Held in a run's folder by the process training it, so that no second one resumes it meanwhile."""
 
 
-def method_config_path(method: str) -> Path:
-    """``zoo_configs/<method>.yml``.
+def method_config_path(method: str, paper: bool = False) -> Path:
+    """``zoo_configs/<method>.yml`` (the default recipe), or with ``paper`` ``zoo_configs/paper/<method>.yml``.
 
     :raises ValueError: for an unknown method or a missing file
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; methods: {', '.join(METHODS)}")
-    path = ZOO_CONFIG_DIR / f"{method}.yml"
+    path = (ZOO_CONFIG_DIR / PAPER_CONFIG_FOLDER if paper else ZOO_CONFIG_DIR) / f"{method}.yml"
     if not path.is_file():
         raise ValueError(f"hyperparameter file {path} not found; pass your own with -conf FILE")
     return path
@@ -149,6 +153,30 @@ class NavExperimentManager(ExperimentManager):
             self.save_path, self.params_path = str(run), str(run / self.env_name)
             self.trained_agent, self.continue_training = str(resume_from / "model.zip"), True
 
+    def read_hyperparameters(self) -> tuple[dict[str, Any], dict[str, Any]]:
+        """rl-zoo3's, with two changes. ``--env-kwargs`` add to (and override) the file's ``env_kwargs``
+        rather than replace them all, so a file's environment settings survive a ``dataset_path`` given
+        on the command line. A resumed run reads the hyperparameters it started with (its
+        ``config.yml``, ``-params`` applied), not the file again: an edit of the file since, or a
+        new sb3-aux's defaults, must not change a run half way."""
+        if self.resume_from is not None:
+            self._take_training_lock()  # before anything of the run is read: another process may be training it
+            config = Path(self.params_path) / "config.yml"
+            if not config.is_file():
+                raise ValueError(f"{config} is missing: --resume continues runs that sb3-aux train made (their "
+                                 "hyperparameters are kept there); continue this one with AuxA2C.load_checkpoint")
+            saved = read_run_yaml(config)
+            print(f"Resuming with the hyperparameters the run started with: {Path(self.params_path) / 'config.yml'}")
+            self.env_kwargs = dict(saved.get("env_kwargs") or self.env_kwargs)
+            return dict(saved), dict(sorted(saved.items()))
+        if self.env_kwargs and self.config.endswith((".yml", ".yaml")):
+            entry = (yaml.safe_load(Path(self.config).read_text()) or {}).get(self.env_name.gym_id) or {}
+            if isinstance(entry.get("env_kwargs"), dict):
+                self.env_kwargs = {**entry["env_kwargs"], **self.env_kwargs}
+                if self._eval_env_kwargs_args is None:
+                    self.eval_env_kwargs = self.env_kwargs
+        return super().read_hyperparameters()
+
     def _preprocess_hyperparams(self, hyperparams: dict[str, Any]) -> tuple[dict[str, Any], Any, Any, Any]:
         """rl-zoo3's, then a check of what is left for ``AuxA2C(...)``: a misspelt key (in a file
         or ``--hyperparams``) would otherwise end the run with a TypeError traceback.
@@ -178,14 +206,23 @@ class NavExperimentManager(ExperimentManager):
         """rl-zoo3's, then this process takes the run's training lock (a resume checks it first). A sweep
         trains no run there, and its workers may share the folder rl-zoo3 numbered for each: no lock."""
         super().create_log_folder()
-        if self.optimize_hyperparameters:
+        if not self.optimize_hyperparameters:
+            self._take_training_lock()
+
+    def _take_training_lock(self) -> None:
+        """Hold the run's :data:`TRAINING_LOCK` (once).
+
+        :raises ValueError: another process holds it
+        """
+        if self._training_lock is not None:
             return
-        self._training_lock = filelock.FileLock(Path(self.save_path) / TRAINING_LOCK)
+        lock = filelock.FileLock(Path(self.save_path) / TRAINING_LOCK)
         try:
-            self._training_lock.acquire(timeout=0)
+            lock.acquire(timeout=0)
         except filelock.Timeout:
             raise ValueError(f"{self.save_path} is being trained by another process (it holds {TRAINING_LOCK}); "
                              "wait for it to end, or stop it, before resuming the run") from None
+        self._training_lock = lock
 
     def create_callbacks(self) -> None:
         """rl-zoo3's, then (for aux_a2c, unless ``resume_checkpoint_frames`` is 0) a resume checkpoint

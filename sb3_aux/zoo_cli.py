@@ -30,7 +30,10 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     # No choices here: listing them would import torch for every sb3-aux command;
     # method_config_path names the valid ones.
     train.add_argument("--method", help="paac, unreal, a2c_vn, ours (the default), ours_no_att or ours_no_att_dyn: "
-                       "hyperparameters from zoo_configs/<method>.yml (or give rl-zoo3's -conf FILE)")
+                       "hyperparameters from zoo_configs/<method>.yml, the default recipe (or give rl-zoo3's -conf FILE)")
+    train.add_argument("--paper", action="store_true",
+                       help="the paper's literal configuration instead, zoo_configs/paper/<method>.yml (its reward and "
+                            "curriculum collapse on the dataset: docs/RESULTS.md sections 1-3)")
     train.add_argument("--resume", metavar="RUN", help="continue the run in folder RUN (rl-zoo3's <log>/aux_a2c/<env>_<id>) "
                        "from its latest resume checkpoint, exactly as if it had not stopped: its own flags, frame count, "
                        "schedules, replay, episodes and logs (give no other flag)")
@@ -105,18 +108,18 @@ def check_zoo_flags(extra_args: Sequence[str]) -> None:
             ) from None
 
 
-def train_argv(method: str | None, extra_args: Sequence[str]) -> list[str]:
-    """rl-zoo3 ``train`` arguments: ``--algo aux_a2c``, the method's file, then the user's flags
-    (later flags win in argparse, so a user's own ``--algo`` still applies)."""
+def train_argv(method: str | None, extra_args: Sequence[str], paper: bool = False) -> list[str]:
+    """rl-zoo3 ``train`` arguments: ``--algo aux_a2c``, the method's file (the paper's with ``paper``),
+    then the user's flags (later flags win in argparse, so a user's own ``--algo`` still applies)."""
     from sb3_aux.zoo import ALGO_NAME, method_config_path
 
     check_zoo_flags(extra_args)
     argv = ["--algo", ALGO_NAME]
     if _has_flag(extra_args, TRAIN_CONFIG_FLAGS):
-        if method is not None:
-            raise ValueError("give either --method or -conf FILE, not both")
+        if method is not None or paper:
+            raise ValueError(f"give either {'--paper' if paper else '--method'} or -conf FILE, not both")
     else:
-        argv += ["--conf-file", str(method_config_path(method or DEFAULT_METHOD))]
+        argv += ["--conf-file", str(method_config_path(method or DEFAULT_METHOD, paper=paper))]
     return [*argv, *extra_args]
 
 
@@ -140,7 +143,7 @@ def sigterm_as_keyboard_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-def resume_argv(run: str, method: str | None, extra_args: Sequence[str]) -> tuple[list[str], Path, Path]:
+def resume_argv(run: str, method: str | None, extra_args: Sequence[str], paper: bool = False) -> tuple[list[str], Path, Path]:
     """The rl-zoo3 arguments that made ``run``, its latest resume checkpoint (absolute) and the folder
     the run was started in (its arguments' relative paths are relative to it).
 
@@ -148,9 +151,10 @@ def resume_argv(run: str, method: str | None, extra_args: Sequence[str]) -> tupl
     """
     from sb3_aux.common import resume
 
-    if method is not None or extra_args:
+    if method is not None or paper or extra_args:
+        given = [f"--method {method}"] * (method is not None) + ["--paper"] * paper + list(extra_args)
         raise ValueError(f"--resume continues a run with the flags it was started with; give it alone (got also "
-                         f"{' '.join(([f'--method {method}'] if method else []) + list(extra_args))})")
+                         f"{' '.join(given)})")
     checkpoint = resume.latest_checkpoint(run)
     if checkpoint is None:
         raise ValueError(f"{run} holds no complete resume checkpoint ({resume.RESUME_FOLDER}/<frames>/{resume.MARKER}): "
@@ -179,10 +183,10 @@ def run_train(args: argparse.Namespace) -> int:
     from sb3_aux.zoo import NavExperimentManager
 
     if args.resume is None:
-        argv, started_in = train_argv(args.method, args.extra_args), Path.cwd()
+        argv, started_in = train_argv(args.method, args.extra_args, paper=args.paper), Path.cwd()
         manager = functools.partial(NavExperimentManager, optuna_heartbeat=args.optuna_heartbeat)
     else:
-        argv, checkpoint, started_in = resume_argv(args.resume, args.method, args.extra_args)
+        argv, checkpoint, started_in = resume_argv(args.resume, args.method, args.extra_args, args.paper)
         manager = functools.partial(NavExperimentManager, resume_from=checkpoint)
     rl_zoo3.train.ExperimentManager = manager  # train() offers no other way to pass it
     try:

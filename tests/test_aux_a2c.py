@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 import torch as th
 from aux_helpers import SMALL_RESOLUTION, room_dataset, room_env_kwargs, small_learner  # noqa: F401
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import DummyVecEnv
 from torch import nn
@@ -58,8 +59,11 @@ def _assert_same_parameters(a: AuxA2C, b: AuxA2C) -> None:
         assert th.equal(pa[key], pb[key]), key
 
 
-def test_defaults_are_the_papers(room_dataset) -> None:  # noqa: F811
+def test_defaults_are_the_papers_learner_with_the_default_recipe(room_dataset) -> None:  # noqa: F811
     model = AuxA2C("NavPolicy", "VisNav-Real-v0", env_kwargs=room_env_kwargs(room_dataset), device="cpu")
+    assert model.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500}
+    assert model.augmentation_start == "curriculum" and model.learning_rate_drops == [[0.6, 0.5]]
+    assert model.env.get_attr("wrong_terminate_reward") == [0.0] * 16  # A2C-VN's, the environments' default
     assert model.n_envs == 16 and model.n_steps == 20
     assert (model.gamma, model.ent_coef, model.vf_coef, model.max_grad_norm) == (0.99, 0.001, 0.5, 0.5)
     assert model.aux_task_config == resolve_aux_tasks("ours")
@@ -98,15 +102,31 @@ def test_learning_starts_fills_the_replay_before_the_first_update(room_dataset) 
         small_learner(room_dataset, "paac", learning_starts=-1)
 
 
-def test_learning_rate_drops_multiply_the_rate_from_their_frame_on(room_dataset, tmp_path) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac", learning_rate_drops=[[20, 0.5], [30, 0.5]], learning_rate_decay_frames=None)
-    rates = []
-    for _ in range(4):  # updates after 10, 20, 30 and 40 frames
-        model.learn(10, reset_num_timesteps=False)
-        rates.append(model.logger.name_to_value["train/learning_rate"])
-    assert rates == pytest.approx([7e-4, 3.5e-4, 1.75e-4, 1.75e-4])
+class _LearningRates(BaseCallback):
+    """The learning rate of every update: read at the start of the next rollout, and at the end."""
+
+    def __init__(self):
+        super().__init__()
+        self.rates: list[float] = []
+
+    def _on_rollout_start(self) -> None:
+        if "train/learning_rate" in self.logger.name_to_value:
+            self.rates.append(self.logger.name_to_value["train/learning_rate"])
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        self.rates.append(self.logger.name_to_value["train/learning_rate"])
+
+
+def test_learning_rate_drops_multiply_the_rate_once_their_share_of_the_frames_is_trained(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac", learning_rate_drops=[[0.5, 0.5], [0.75, 0.5]], learning_rate_decay_frames=None)
+    rates = _LearningRates()
+    model.learn(40, callback=rates)  # updates after 10, 20, 30 and 40 frames: 25%, 50%, 75% and 100% of the budget
+    assert rates.rates == pytest.approx([7e-4, 3.5e-4, 1.75e-4, 1.75e-4])
     model.save(tmp_path / "model.zip")
-    assert AuxA2C.load(tmp_path / "model.zip", device="cpu").learning_rate_drops == [[20.0, 0.5], [30.0, 0.5]]
+    assert AuxA2C.load(tmp_path / "model.zip", device="cpu").learning_rate_drops == [[0.5, 0.5], [0.75, 0.5]]
 
 
 @pytest.mark.parametrize("options, message", [
@@ -120,10 +140,17 @@ def test_learning_rate_drops_multiply_the_rate_from_their_frame_on(room_dataset,
      "replay_buffer_size=60 rows kept per environment; give a replay_buffer_size > 60"),
     ({"learning_rate_decay_frames": 0}, "learning_rate_decay_frames must be > 0 frames, or None for no decay, got 0"),
     ({"replay_batching": "each"}, "replay_batching must be one of 'shared', 'per_task'"),
-    ({"learning_rate_drops": {3e6: 0.5}}, "learning_rate_drops must be a list of [frames, factor] pairs"),
-    ({"learning_rate_drops": [[3e6, 0]]}, "learning_rate_drops: a factor must be > 0, got 0"),
-    ({"learning_rate_drops": [[-1, 0.5]]}, "learning_rate_drops frames must be a number >= 0, got -1"),
-    ({"learning_rate_drops": [3e6]}, "learning_rate_drops: each entry is a [frames, factor] pair"),
+    ({"learning_rate_drops": {0.6: 0.5}}, "learning_rate_drops must be a list of [progress, factor] pairs"),
+    ({"learning_rate_drops": [[0.6, 0]]}, "learning_rate_drops: a factor must be > 0, got 0"),
+    ({"learning_rate_drops": [[3e6, 0.5]]},
+     "learning_rate_drops progress (a fraction of the frames to train) must be a number in [0, 1], got 3000000.0"),
+    ({"learning_rate_drops": [0.6]}, "learning_rate_drops: each entry is a [progress, factor] pair"),
+    ({"curriculum": {"start": 0.1, "gate": 0.7}}, "curriculum: unknown option(s) ['gate']"),
+    ({"curriculum": {"threshold": 2}}, "SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got 2"),
+    ({"curriculum": 0.1}, "curriculum must be a dict of SuccessGatedCurriculumCallback options"),
+    ({"augmentation_start": 1.5}, "augmentation_start ('curriculum', or a fraction of the frames to train) must be a number in [0, 1], got 1.5"),
+    ({"curriculum": None}, "augmentation_start='curriculum' waits for the curriculum, and curriculum is None"),
+    ({"curriculum": {"augment_last": True}}, "curriculum: unknown option(s) ['augment_last']"),
     ({"gradient_share_interval": 0}, "gradient_share_interval must be a whole number >= 1, got 0"),
     ({"gamma": float("nan")}, "gamma must be a number in [0, 1], got nan"),
     ({"gamma": 5}, "gamma must be a number in [0, 1], got 5"),
@@ -458,3 +485,26 @@ def test_a_non_finite_task_loss_stops_training_before_the_update_by_name(room_da
     with pytest.raises(ValueError, match=re.escape("at update 2 aux task 'test_nan_after_two_updates''s weighted loss is nan")):
         model.learn(100)
     assert model._n_updates == 2 and all(th.isfinite(value).all() for value in _parameters(model).values())
+
+
+def test_a_model_saved_before_the_default_recipe_loads_without_its_schedules(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    model.save(tmp_path / "model.zip")
+    loaded = AuxA2C.load(tmp_path / "model.zip", device="cpu")
+    assert loaded.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500}
+    assert loaded.augmentation_start == "curriculum" and loaded.learning_rate_drops == [[0.6, 0.5]]
+    # The same zip as an older sb3-aux wrote it: no schedule options among the saved attributes.
+    with zipfile.ZipFile(tmp_path / "model.zip") as source, zipfile.ZipFile(tmp_path / "old.zip", "w") as target:
+        for item in source.infolist():
+            content = source.read(item)
+            if item.filename == "data":
+                data = json.loads(content)
+                assert {"curriculum", "augmentation_start", "learning_rate_drops"} <= data.keys()
+                content = json.dumps({k: v for k, v in data.items()
+                                      if k not in ("curriculum", "augmentation_start", "learning_rate_drops")}).encode()
+            target.writestr(item, content)
+    old = AuxA2C.load(tmp_path / "old.zip", device="cpu")
+    assert old.curriculum is None and old.augmentation_start is None and old.learning_rate_drops is None
+    assert AuxA2C.load(tmp_path / "old.zip", device="cpu", curriculum={"start": 0.2}).curriculum == {"start": 0.2}
+    with pytest.raises(ValueError, match="curriculum: unknown option"):
+        AuxA2C.load(tmp_path / "model.zip", device="cpu", curriculum={"begin": 0.2})

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from aux_helpers import room_dataset, room_env_kwargs, small_learner  # noqa: F401
 from stable_baselines3 import A2C
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_aux.aux_a2c import AuxA2C
@@ -15,7 +16,7 @@ from sb3_aux.envs.agents import RandomAgent, ShortestPathAgent
 
 
 def test_curriculum_moves_and_logs_complexity(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac")
+    model = small_learner(room_dataset, "paac", curriculum=None, augmentation_start=None)
     curriculum = CurriculumCallback(start=0.3, end=1.0, ramp_start_frames=20, ramp_end_frames=80)
     model.learn(100, callback=curriculum)
     assert curriculum.complexity(0) == pytest.approx(0.3) and curriculum.complexity(20) == pytest.approx(0.3)
@@ -78,7 +79,7 @@ def test_success_gate_holds_tau_while_the_learner_fails(room_dataset) -> None:  
 
 
 def test_success_gate_in_training(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac")
+    model = small_learner(room_dataset, "paac", curriculum=None, augmentation_start=None)  # a gate of its own instead of the learner's
     gate = SuccessGatedCurriculumCallback(start=0.3, threshold=1.0, window=1000)
     model.learn(100, callback=gate)
     assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(0.3)
@@ -97,9 +98,9 @@ class _WithoutSuccessFlag(gym.Wrapper):
 def test_success_gate_needs_the_success_flag(room_dataset) -> None:  # noqa: F811
     env = make_vec_env("VisNav-Real-v0", n_envs=2, seed=0, env_kwargs=room_env_kwargs(room_dataset),
                        wrapper_class=_WithoutSuccessFlag)
-    model = AuxA2C("NavPolicy", env, aux_tasks="paac", n_steps=5, seed=0, device="cpu")
+    model = AuxA2C("NavPolicy", env, aux_tasks="paac", n_steps=5, seed=0, device="cpu")  # the learner's own gate
     with pytest.raises(ValueError, match=r"needs info\['is_success'\].*or use CurriculumCallback"):
-        model.learn(2000, callback=SuccessGatedCurriculumCallback(start=0.3))
+        model.learn(2000)
 
 
 @pytest.mark.parametrize(
@@ -146,7 +147,7 @@ def test_success_gate_waits_for_hold_frames(room_dataset) -> None:  # noqa: F811
 
 @pytest.mark.parametrize("start_frames, augmented", [(20, True), (1000, False)])
 def test_augmentation_schedule_switches_at_its_frame(room_dataset, start_frames: int, augmented: bool) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac")  # 2 envs x 5 steps: rollouts start at 0, 10, 20, 30 frames
+    model = small_learner(room_dataset, "paac", augmentation_start=None)  # 2 envs x 5 steps: rollouts at 0, 10, 20, 30 frames
     schedule = AugmentationScheduleCallback(start_frames=start_frames)
     model.learn(40, callback=schedule)
     assert model.env.get_attr("augment") == [augmented] * 2
@@ -166,3 +167,63 @@ def test_augmentation_schedule_needs_the_dataset_env() -> None:
         model.learn(10, callback=AugmentationScheduleCallback(start_frames=0))
     with pytest.raises(ValueError, match="start_frames must be"):
         AugmentationScheduleCallback(start_frames=-5)
+
+
+class _RolloutStarts(BaseCallback):
+    """The environments' complexity and augmentation at every rollout start (after the schedules')."""
+
+    def __init__(self):
+        super().__init__()
+        self.seen: list[tuple[float, bool]] = []
+
+    def _on_rollout_start(self) -> None:
+        self.seen.append((self.training_env.get_attr("complexity")[0], self.training_env.get_attr("augment")[0]))
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def test_the_learner_runs_the_default_recipes_schedules_itself(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")  # the defaults: a success gate from tau 0.1, and the images
+    model.env.env_method("set_augment", True)    # as stored until it opens at tau 1, whatever the env's own
+    starts = _RolloutStarts()
+    model.learn(40, callback=starts)  # rollouts start at 0, 10, 20 and 30 frames
+    assert starts.seen == [(pytest.approx(0.1), False)] * 4
+    assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(0.1)
+    assert model.logger.name_to_value["augmentation/on"] == 0.0
+
+
+def test_augmentation_from_a_share_of_the_frames(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac", augmentation_start=0.5)
+    assert model.env.get_attr("augment") == [False, False]  # built with the images as stored...
+    starts = _RolloutStarts()
+    model.learn(40, callback=starts)
+    assert starts.seen == [(pytest.approx(0.1), False)] * 2 + [(pytest.approx(0.1), True)] * 2  # ...augmented from 20 on
+    assert model.logger.name_to_value["augmentation/on"] == 1.0
+
+
+def test_the_gates_last_level_augments_the_images(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac", curriculum=None, augmentation_start=None)
+    gate = SuccessGatedCurriculumCallback(start=0.6, end=1.0, step=0.4, threshold=0.9, window=4, augment_last=True)
+    rollout_starts = _drive(model, gate, ShortestPathAgent(model.env), steps=400)
+    assert [tau for _, tau in gate.raised_at] == pytest.approx([1.0])
+    assert gate.augmenting and model.env.get_attr("augment") == [True, True]
+    assert model.logger.name_to_value["augmentation/on"] == 1.0
+    # clean images at tau 0.6 and at tau 1 until 4 more episodes there succeeded, augmented ones after
+    assert rollout_starts[0][0] == pytest.approx(0.6)
+    restored = SuccessGatedCurriculumCallback(start=0.6, end=1.0, step=0.4, threshold=0.9, window=4, augment_last=True)
+    restored.load_state_dict(gate.state_dict())
+    assert restored.augmenting and restored.tau == 1.0
+    with pytest.raises(ValueError, match="augment_last=True.*it is for VisNav-Real-v0"):
+        A2C("MlpPolicy", make_vec_env("CartPole-v1", n_envs=1), n_steps=5).learn(
+            10, callback=SuccessGatedCurriculumCallback(augment_last=True))
+
+
+def test_the_learner_refuses_a_second_curriculum_or_augmentation_schedule(room_dataset) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "paac")
+    with pytest.raises(ValueError, match=r"\['CurriculumCallback'\] set what AuxA2C's curriculum=.* give curriculum=None"):
+        model.learn(20, callback=CurriculumCallback())
+    with pytest.raises(ValueError, match=r"give augmentation_start=None \(YAML: augmentation_start: null\)"):
+        model.learn(20, callback=[AugmentationScheduleCallback(start_frames=0)])
+    small_learner(room_dataset, "paac", curriculum=None, augmentation_start=None).learn(
+        20, callback=[CurriculumCallback(), AugmentationScheduleCallback(start_frames=0)])  # their own, then

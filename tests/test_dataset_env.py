@@ -132,7 +132,7 @@ def test_terminate_succeeds_within_0_3_m_with_the_goal_heading(env, cell, headin
     start_at(env, cell, heading, goal=(0, 0, 2))
     _, reward, terminated, _, info = env.step(TERMINATE)
     assert terminated and info["success"] is success and info["is_success"] is success
-    assert reward == (1.0 if success else -0.1)
+    assert reward == (1.0 if success else 0.0)  # A2C-VN's reward, the default
 
 
 def test_distinct_goals_leave_out_a_goal_whose_view_matches_a_wrong_place(tmp_path):
@@ -158,10 +158,10 @@ def test_distinct_goals_leave_out_a_goal_whose_view_matches_a_wrong_place(tmp_pa
 
 
 def test_wrong_terminate_reward_is_configurable_and_checked(a2cvn_file):
-    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0, wrong_terminate_reward=0.0)  # A2C-VN's reward
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0, wrong_terminate_reward=-0.1)  # the paper's reward
     start_at(env, (2, 0), 2, goal=(0, 0, 2))
     _, reward, terminated, _, info = env.step(TERMINATE)
-    assert (reward, terminated, info["success"]) == (0.0, True, False)
+    assert (reward, terminated, info["success"]) == (-0.1, True, False)
     start_at(env, (0, 0), 2, goal=(0, 0, 2))
     assert env.step(TERMINATE)[1] == 1.0
     for bad in (0.5, -2.0, "0", True):
@@ -483,5 +483,5 @@ def test_a_large_grid_searches_only_the_goals_its_episodes_draw(tmp_path):
     for seed, env in enumerate(envs):
         env.reset(seed=seed)
         goals.add(env.goal_state)
-        assert env.step(TERMINATE)[1] in (1.0, -0.1)
+        assert env.step(TERMINATE)[1] in (1.0, 0.0)
     assert set(shared) == goals  # one search per goal drawn, shared by both environments

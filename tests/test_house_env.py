@@ -123,7 +123,7 @@ def test_rewards_and_termination(env):
     obs, info = env.reset(seed=1)
     assert info["shortest_path_length"] > 1
     _, reward, terminated, truncated, info = env.step(TERMINATE)
-    assert (reward, terminated, truncated, info["success"]) == (-0.1, True, False, False)
+    assert (reward, terminated, truncated, info["success"]) == (0.0, True, False, False)  # A2C-VN's reward, the default
     # The success region: the goal cell and its 8 neighbours, same heading; two cells away fails.
     env.reset(seed=2)
     goal = env.goal_state
@@ -137,7 +137,7 @@ def test_rewards_and_termination(env):
         env.reset(seed=2)
         env.state = state
         _, reward, terminated, _, info = env.step(TERMINATE)
-        assert info["success"] is expected and reward == (1.0 if expected else -0.1) and terminated
+        assert info["success"] is expected and reward == (1.0 if expected else 0.0) and terminated
 
 
 def test_shortest_path_oracle_reaches_the_goal(env):

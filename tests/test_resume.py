@@ -26,22 +26,30 @@ from sb3_aux.envs.house_env import HouseNavEnv
 from sb3_aux.envs.dataset_env import DatasetNavEnv
 from sb3_aux.zoo import TRAINING_LOCK, method_config_path
 
-LEARNER = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4, seed=3, device="cpu")
+LEARNER = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4, seed=3, device="cpu",
+               curriculum={"window": 20, "threshold": 0.15})
+"""A small learner with the default recipe's schedules: its curriculum's gate opens within a few hundred frames."""
 TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4"]
 
 
-def learner_and_envs(dataset: Path, monitor_dir: Path, resumed: bool = False,
-                     **env_kwargs) -> tuple[AuxA2C, SuccessGatedCurriculumCallback]:
+def learner_and_envs(dataset: Path, monitor_dir: Path, resumed: bool = False, learner_options: dict | None = None,
+                     **env_kwargs) -> AuxA2C:
     """A small learner whose environments log to ``monitor_dir`` (appending to its files when ``resumed``)."""
     envs = make_vec_env("VisNav-Real-v0", n_envs=2, seed=3, env_kwargs={**room_env_kwargs(dataset), **env_kwargs},
                         monitor_dir=str(monitor_dir),
                         monitor_kwargs={"override_existing": not resumed, "info_keywords": ("is_success",)})
-    return AuxA2C("NavPolicy", envs, **LEARNER), SuccessGatedCurriculumCallback(window=20, threshold=0.15)
+    return AuxA2C("NavPolicy", envs, **{**LEARNER, **(learner_options or {})})
 
 
 def fresh_envs(dataset: Path, monitor_dir: Path, **env_kwargs):
     """Environments built as :func:`learner_and_envs` built a run's, to resume it."""
-    return learner_and_envs(dataset, monitor_dir, resumed=True, **env_kwargs)[0].env
+    return learner_and_envs(dataset, monitor_dir, resumed=True, **env_kwargs).env
+
+
+def gate_of(model: AuxA2C) -> SuccessGatedCurriculumCallback:
+    """The learner's own curriculum (its ``curriculum`` option)."""
+    (gate,) = [c for c in model._schedules if isinstance(c, SuccessGatedCurriculumCallback)]
+    return gate
 
 
 class StopAfter(BaseCallback):
@@ -81,29 +89,31 @@ def assert_same_state(a: AuxA2C, b: AuxA2C) -> None:
 
 
 def test_a_run_resumed_from_its_checkpoint_ends_bit_identical(room_dataset, tmp_path):  # noqa: F811
-    augment = True  # images augmented on the fly: the environments' own generators must be carried too
+    # Augmented on the fly from half the frames on (the default recipe's schedule, the switch after the
+    # checkpoint): the environments' own generators must be carried too.
     frames, every = 400, 150
-    straight, gate = learner_and_envs(room_dataset, tmp_path / "straight", augment=augment)
-    straight.learn(frames, callback=[gate])
+    straight = learner_and_envs(room_dataset, tmp_path / "straight")
+    straight.learn(frames)
+    assert straight.env.get_attr("augment") == [True, True]
 
     run = tmp_path / "run"
-    stopped, stopped_gate = learner_and_envs(room_dataset, run, augment=augment)
-    checkpoints = ResumeCheckpointCallback(run, every, callbacks=[stopped_gate])
+    stopped = learner_and_envs(room_dataset, run)
     with pytest.raises(KeyboardInterrupt):  # killed past its checkpoint: the episodes after it are logged twice for now
-        stopped.learn(frames, callback=[stopped_gate, checkpoints, StopAfter(every + 100)])
+        stopped.learn(frames, callback=[ResumeCheckpointCallback(run, every), StopAfter(every + 100)])
     checkpoint = resume.latest_checkpoint(run)
     assert checkpoint == run / "resume" / "150"
     assert resume.read_marker(checkpoint)["num_timesteps"] == 150
     del stopped
 
-    resumed_gate = SuccessGatedCurriculumCallback(window=20, threshold=0.15)
-    resumed = AuxA2C.load_checkpoint(checkpoint, fresh_envs(room_dataset, run, augment=augment), callbacks=[resumed_gate])
-    assert resumed.num_timesteps == 150
-    resumed.learn(callback=[resumed_gate, ResumeCheckpointCallback(run, every, callbacks=[resumed_gate])])
+    resumed = AuxA2C.load_checkpoint(checkpoint, fresh_envs(room_dataset, run))
+    assert resumed.num_timesteps == 150 and resumed.env.get_attr("augment") == [False, False]
+    resumed.learn(callback=[ResumeCheckpointCallback(run, every)])
 
     assert_same_state(straight, resumed)
+    gate, resumed_gate = gate_of(straight), gate_of(resumed)
     assert resumed_gate.raised_at == gate.raised_at and any(frame > 150 for frame, _ in gate.raised_at)
     assert resumed_gate.tau == gate.tau
+    assert resumed.env.get_attr("augment") == [True, True]
     assert monitor_rows(run) == monitor_rows(tmp_path / "straight") and len(monitor_rows(run)[0]) > 5
     lines = (run / "0.monitor.csv").read_text().splitlines()
     assert lines[0].startswith("#") and lines[1] == "r,l,t,is_success" and not any(
@@ -164,7 +174,8 @@ def test_resume_refuses_what_it_cannot_continue(room_dataset, tmp_path, capsys):
     assert "resume_checkpoint_frames must be a whole number >= 0" in capsys.readouterr().err
 
     run = tmp_path / "run"
-    model, gate = learner_and_envs(room_dataset, run)
+    model = learner_and_envs(room_dataset, run, learner_options={"curriculum": None, "augmentation_start": None})
+    gate = SuccessGatedCurriculumCallback(window=20, threshold=0.15)  # a callback of the user's, with a state
     model.learn(100, callback=[ResumeCheckpointCallback(run, 50, callbacks=[gate]), gate])
     checkpoint = resume.latest_checkpoint(run)
     with pytest.raises(ValueError, match="give the same callbacks in the same order"):
@@ -179,7 +190,7 @@ def test_resume_refuses_what_it_cannot_continue(room_dataset, tmp_path, capsys):
 
     # A checkpoint of a command's run, whose training lock another process holds: no second trainer.
     run = tmp_path / "cli"
-    model, gate = learner_and_envs(room_dataset, run)
+    model = learner_and_envs(room_dataset, run)
     command = ["--algo", "aux_a2c", "--env", "VisNav-Real-v0", "--conf-file", str(method_config_path("ours"))]
     model.learn(100, callback=[ResumeCheckpointCallback(run, 50, metadata={"argv": command})])
     lock = filelock.FileLock(run / TRAINING_LOCK)
@@ -226,3 +237,31 @@ def test_an_environment_set_to_anothers_state_steps_as_it_does(room_dataset, mak
     finally:
         first.close()
         second.close()
+
+
+def test_a_resumed_run_keeps_the_hyperparameters_it_started_with(room_dataset, tmp_path):  # noqa: F811
+    """An edit of the hyperparameter file (or a new sb3-aux's defaults) between a stop and the resume
+    does not reach the run: it goes on with its own config.yml, and ends as the uninterrupted run."""
+    conf = tmp_path / "mine.yml"
+    conf.write_text(method_config_path("paac").read_text())
+    interrupted = tmp_path / "interrupted"
+    stop = {"aux_helpers.InterruptOnceCallback": {"after_steps": 25, "flag_file": str(interrupted)}}
+
+    def argv(folder: Path, *extra: str) -> list[str]:
+        return ["train", "-conf", str(conf), "--env", "VisNav-Real-v0", "-n", "100", "-f", str(folder), "--seed", "1",
+                "--eval-freq", "-1", "-params", *TINY_LEARNER, "resume_checkpoint_frames:20", *extra,
+                "--env-kwargs", *[f"{key}:{value!r}" for key, value in room_env_kwargs(room_dataset).items()]]
+
+    assert main(argv(tmp_path / "cut", f"callback:[{stop!r}]")) == 0  # stopped at 50 frames, checkpoint at 40
+    run = tmp_path / "cut" / "aux_a2c" / "VisNav-Real-v0_1"
+    assert resume.latest_checkpoint(run) == run / "resume" / "40"
+    conf.write_text(conf.read_text().replace("ent_coef: 0.001", "ent_coef: 0.5"))  # edited meanwhile
+    assert main(["train", "--resume", str(run)]) == 0
+
+    conf.write_text(conf.read_text().replace("ent_coef: 0.5", "ent_coef: 0.001"))
+    assert main(argv(tmp_path / "straight", f"callback:[{stop!r}]")) == 0  # the flag exists: not stopped
+    straight = AuxA2C.load(tmp_path / "straight" / "aux_a2c" / "VisNav-Real-v0_1" / "VisNav-Real-v0.zip", device="cpu")
+    resumed = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
+    assert resumed.ent_coef == 0.001 and resumed.num_timesteps == straight.num_timesteps == 100
+    for key, value in straight.policy.state_dict().items():
+        assert th.equal(value, resumed.policy.state_dict()[key]), key

@@ -30,6 +30,7 @@ from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
 from sb3_aux import runs
 from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.envs.lattice import FORWARD, TERMINATE
+from sb3_aux.zoo import method_config_path
 
 REAL, HOUSE = "VisNav-Real-v0", "VisNav-House-v0"
 TINY = {"n_envs": 2, "n_steps": 5, "replay_buffer_size": 60, "replay_batch_size": 2, "replay_sequence_length": 4}
@@ -127,14 +128,20 @@ def test_frame_window_scores_the_episodes_that_ended_in_it():
     assert empty["episodes"] == 0 and math.isnan(empty["success"])
 
 
-def write_finished_run(path: Path, env_id: str, seed: int, n_timesteps: int, trained: int) -> None:
+def write_finished_run(path: Path, env_id: str, seed: int, n_timesteps: int, trained: int,
+                       configuration: str = "recipe") -> None:
     """A run directory as rl-zoo3 leaves it after ``sb3-aux train --method ours`` without ``-n``
-    (args.yml's ``n_timesteps`` is -1), with a model "trained" for ``trained`` frames."""
+    (args.yml's ``n_timesteps`` is -1), with a model "trained" for ``trained`` frames, from the default
+    recipe's file, the paper's (``--paper``), or (``"before the recipe"``) the file ours.yml was then."""
     (path / env_id).mkdir(parents=True)
+    conf_file = method_config_path("ours", paper=configuration == "paper")
     args = {"algo": "aux_a2c", "env": env_id, "seed": seed, "n_timesteps": -1, "env_kwargs": None,
-            "hyperparams": None, "trained_agent": ""}
+            "hyperparams": None, "trained_agent": "", "conf_file": str(conf_file)}
     (path / env_id / "args.yml").write_text(yaml.dump(args))
-    (path / env_id / "config.yml").write_text(yaml.dump({"aux_tasks": "ours", "n_timesteps": float(n_timesteps)}))
+    config = {"aux_tasks": "ours", "n_timesteps": float(n_timesteps)}
+    if configuration != "before the recipe":
+        config["curriculum"] = yaml.safe_load(conf_file.read_text())[env_id]["curriculum"]
+    (path / env_id / "config.yml").write_text(yaml.dump(config))
     with zipfile.ZipFile(path / f"{env_id}.zip", "w") as archive:  # SB3's save format: JSON under "data"
         archive.writestr("data", json.dumps({"num_timesteps": trained}))
 
@@ -150,6 +157,17 @@ def test_full_budget_runs_are_found_from_the_hyperparameter_file(tmp_path):
     # the assertion rather than train for hours.)
     loaded = runs.train_or_load(tmp_path, runs.RunSpec("ours", REAL, seed=1, extra_args=("-n", "1", "-params", "n_envs:1")))
     assert loaded.path == finished.path
+
+
+@pytest.mark.parametrize("configuration, paper", [("recipe", False), ("paper", True), ("before the recipe", True)])
+def test_runs_of_the_recipe_and_of_the_papers_configuration_are_told_apart(tmp_path, configuration, paper):
+    budget = PAPER_TRAINING_FRAMES[REAL]
+    write_finished_run(tmp_path / "ours" / "aux_a2c" / f"{REAL}_1", REAL, 1, budget, trained=budget, configuration=configuration)
+    (run,) = runs.find_runs(tmp_path)
+    assert run.paper is paper
+    assert runs.RunSpec("ours", REAL, seed=1, paper=paper).matches(run)
+    assert not runs.RunSpec("ours", REAL, seed=1, paper=not paper).matches(run)
+    assert "--paper" in runs.RunSpec("ours", REAL, seed=1, paper=True).argv(tmp_path)
 
 
 @pytest.fixture(scope="module")

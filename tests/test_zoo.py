@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import signal
 import subprocess
@@ -51,25 +52,44 @@ def zoo_env_kwargs(dataset: Path) -> list[str]:
     return [f"{key}:{value!r}" for key, value in room_env_kwargs(dataset).items()]
 
 
-def test_one_file_per_method_with_table1_values():
+RECIPE_KEYS = ("curriculum", "augmentation_start", "learning_rate_drops", "env_kwargs", "callback")
+"""Where a method's default recipe and its paper configuration may differ."""
+
+
+def test_one_file_per_method_and_configuration_with_table1_values():
     legacy = {name for name in AUX_TASK_PRESETS if name.startswith("legacy_")}  # presets, not methods
-    assert sorted(path.stem for path in ZOO_CONFIG_DIR.glob("*.yml")) == sorted(METHODS) == sorted(set(AUX_TASK_PRESETS) - legacy)
+    for folder in (ZOO_CONFIG_DIR, ZOO_CONFIG_DIR / "paper"):
+        assert sorted(path.stem for path in folder.glob("*.yml")) == sorted(METHODS) == sorted(set(AUX_TASK_PRESETS) - legacy)
+    defaults = inspect.signature(AuxA2C.__init__).parameters
     for method in METHODS:
-        entries = yaml.safe_load(method_config_path(method).read_text())
-        assert set(entries) == set(ENV_IDS)
-        for env_id, entry in entries.items():
-            assert entry["aux_tasks"] == method and entry["policy"] == "NavPolicy"
-            assert {key: entry[key] for key in TABLE1} == TABLE1
-            assert entry["n_timesteps"] == PAPER_TRAINING_FRAMES[env_id]
+        recipe = yaml.safe_load(method_config_path(method).read_text())
+        paper = yaml.safe_load(method_config_path(method, paper=True).read_text())
+        assert set(recipe) == set(paper) == set(ENV_IDS)
+        for env_id in ENV_IDS:
+            for entry in (recipe[env_id], paper[env_id]):
+                assert entry["aux_tasks"] == method and entry["policy"] == "NavPolicy"
+                assert {key: entry[key] for key in TABLE1} == TABLE1
+                assert entry["n_timesteps"] == PAPER_TRAINING_FRAMES[env_id]
+            # The same learner; the paper's reward and no schedule of the recipe's.
+            assert ({k: v for k, v in recipe[env_id].items() if k not in RECIPE_KEYS}
+                    == {k: v for k, v in paper[env_id].items() if k not in RECIPE_KEYS})
+            assert paper[env_id]["env_kwargs"] == {"wrong_terminate_reward": -0.1}
+            assert [paper[env_id][key] for key in RECIPE_KEYS[:3]] == [None, None, None]
+            assert "env_kwargs" not in recipe[env_id] and "callback" not in recipe[env_id]
+        # The dataset's recipe is AuxA2C's defaults, spelled out (the one-liner trains what the command does).
+        assert {key: recipe["VisNav-Real-v0"][key] for key in RECIPE_KEYS[:3]} == {
+            "curriculum": defaults["curriculum"].default, "augmentation_start": defaults["augmentation_start"].default,
+            "learning_rate_drops": [list(drop) for drop in defaults["learning_rate_drops"].default]}
 
 
+@pytest.mark.parametrize("paper", [False, True])
 @pytest.mark.parametrize("env_id", ENV_IDS)
 @pytest.mark.parametrize("method", METHODS)
-def test_every_entry_builds_its_model_through_rl_zoo3(method, env_id, room_dataset, tmp_path):  # noqa: F811
+def test_every_entry_builds_its_model_through_rl_zoo3(method, env_id, paper, room_dataset, tmp_path):  # noqa: F811
     env_kwargs = room_env_kwargs(room_dataset) if env_id == "VisNav-Real-v0" else {"house_seed": 0, "resolution": 48}
-    manager = ExperimentManager(
+    manager = NavExperimentManager(
         argparse.Namespace(), ALGO_NAME, env_id, str(tmp_path), hyperparams={"n_envs": 1}, env_kwargs=env_kwargs,
-        eval_freq=-1, verbose=0, config=str(method_config_path(method)),
+        eval_freq=-1, verbose=0, config=str(method_config_path(method, paper=paper)),
     )
     model, _ = manager.setup_experiment()
     assert isinstance(model, AuxA2C)
@@ -78,7 +98,10 @@ def test_every_entry_builds_its_model_through_rl_zoo3(method, env_id, room_datas
     assert model.lr_schedule(1.0) == pytest.approx(7e-4)
     curricula = [callback for callback in manager.callbacks if isinstance(callback, CurriculumCallback)]
     ramps = [(c.start, c.end, c.ramp_start_frames, c.ramp_end_frames) for c in curricula]
-    assert ramps == ([(0.3, 1.0, 500_000, 4_500_000)] if env_id == "VisNav-Real-v0" else [])  # A2C-VN's timing
+    assert ramps == ([(0.3, 1.0, 500_000, 4_500_000)] if env_id == "VisNav-Real-v0" and paper else [])  # A2C-VN's timing
+    # --env-kwargs add to the file's: the paper's reward stays beside the dataset path given.
+    assert model.env.get_attr("wrong_terminate_reward") == [-0.1 if paper else 0.0]
+    assert (model.curriculum is None) == paper and (model.augmentation_start is None) == paper
     model.env.close()
 
 
@@ -126,12 +149,14 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     model = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
     assert model.num_timesteps == 40 and model.n_envs == 2
     assert model.aux_task_config == resolve_aux_tasks("ours", {"depth_prediction": 0.2})
-    # The YAML's curriculum callback ran: it logged the complexity, rising from 0.3.
+    # The default recipe's schedules ran: the gate held tau at 0.1 (no window of 500 episodes yet), and the
+    # images were augmented from the 20th frame on.
     (events,) = (tensorboard / "VisNav-Real-v0").glob("AuxA2C_1")
     accumulator = EventAccumulator(str(events))
     accumulator.Reload()
     complexities = [event.value for event in accumulator.Scalars("curriculum/complexity")]
-    assert complexities[0] == pytest.approx(0.3) and complexities[-1] > 0.3
+    assert complexities == [pytest.approx(0.1)] * len(complexities) and complexities
+    assert [event.value for event in accumulator.Scalars("augmentation/on")] == [0.0, 0.0, 1.0, 1.0]
 
     out = tmp_path / "eval" / "ours"
     capsys.readouterr()
@@ -157,7 +182,7 @@ def test_cli_errors_name_the_problem_and_the_fix(room_dataset, capsys, tmp_path)
     assert main(["train", "--env", "VisNav-Real-v0", "-n", "20", "-f", str(tmp_path), "-params", *TINY_LEARNER,
                  "replay_buffer_sise:60", "--env-kwargs", *zoo_env_kwargs(room_dataset)]) == 2
     assert ("unknown aux_a2c hyperparameter(s) ['replay_buffer_sise'] (replay_buffer_sise: did you mean "
-            "replay_buffer_size?); it takes aux_options, aux_tasks," in capsys.readouterr().err)
+            "replay_buffer_size?); it takes augmentation_start, aux_options, aux_tasks," in capsys.readouterr().err)
     assert main(["train", "--env", "VisNav-Real-v0", "-n", "-5"]) == 2
     assert "-n -5: the frames to train must be at least 1" in capsys.readouterr().err
     assert main(["train", "--env", "VisNav-Real-v0", "--env-kwargs", "augment:no"]) == 2
@@ -273,3 +298,6 @@ def test_train_defaults_to_the_full_method() -> None:
     assert train_argv(None, ["--env", "VisNav-Real-v0"]) == [
         "--algo", "aux_a2c", "--conf-file", str(method_config_path("ours")), "--env", "VisNav-Real-v0",
     ]
+    assert train_argv("paac", ["--env", "VisNav-Real-v0"], paper=True)[3] == str(ZOO_CONFIG_DIR / "paper" / "paac.yml")
+    with pytest.raises(ValueError, match="give either --paper or -conf FILE, not both"):
+        train_argv(None, ["-conf", "mine.yml"], paper=True)

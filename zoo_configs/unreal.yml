@@ -1,3 +1,8 @@
+# rl-zoo3 hyperparameters of UNREAL, the default recipe: the paper's learner and tasks (below) with
+# the schedules that this project's runs found to train a navigator on the dataset, as one run
+# (docs/AUX_A2C.md, "The default recipe"). The paper's literal configuration, which collapses there,
+# is zoo_configs/paper/unreal.yml (sb3-aux train --method unreal --paper).
+#
 # rl-zoo3 hyperparameters of UNREAL: pixel control + reward prediction + value replay.
 # Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames,
 # RMSprop alpha 0.99 / eps 1e-5 are AuxA2C's defaults); task weights: the `unreal` preset.
@@ -18,6 +23,10 @@ VisNav-House-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
+  # The houses' success gate (docs/RESULTS.md sections 15-22): tau from 0.05, up 0.05 at a training
+  # SR of 0.3; the rest of the recipe is AuxA2C's defaults (the houses have no augmentation).
+  curriculum: {start: 0.05, step: 0.05, threshold: 0.3, window: 500}
+  learning_rate_drops: [[0.6, 0.5]]
 
 VisNav-Real-v0:
   n_timesteps: !!float 1e7
@@ -32,11 +41,11 @@ VisNav-Real-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
-  # The paper's curriculum, complexity 0.3 rising to 1.0, on A2C-VN's timing: held until 0.5M frames,
-  # full difficulty from 4.5M (docs/FIDELITY.md).
-  callback:
-    - sb3_aux.common.callbacks.CurriculumCallback:
-        start: 0.3
-        end: 1.0
-        ramp_start_frames: 500000
-        ramp_end_frames: 4500000
+  # The default recipe's schedules (AuxA2C's defaults, spelled out): a success gate from tau 0.1, up 0.1
+  # whenever 500 training episodes at the current tau succeed at 0.7 (sections 45-49); the images as
+  # stored until the gate opens at tau 1, augmented after (sections 43-46, 49-54); half the learning
+  # rate for the last 40% (sections 53-54, 61). The reward of a wrong terminate is the environments'
+  # default, A2C-VN's 0 (sections 1-4).
+  curriculum: {start: 0.1, step: 0.1, threshold: 0.7, window: 500}
+  augmentation_start: curriculum
+  learning_rate_drops: [[0.6, 0.5]]

@@ -18,7 +18,7 @@ from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.buffers import RecurrentDictRolloutBuffer
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
 from stable_baselines3 import A2C
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import TensorBoardOutputFormat, configure
 from stable_baselines3.common.policies import BasePolicy
@@ -38,6 +38,11 @@ from sb3_aux.aux_tasks.base import (
 )
 from sb3_aux.common.checks import check_count, check_number
 from sb3_aux.common import resume
+from sb3_aux.common.callbacks import (
+    AugmentationScheduleCallback,
+    CurriculumCallback,
+    SuccessGatedCurriculumCallback,
+)
 from sb3_aux.common.files import atomic_path, atomic_write_text
 from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
 
@@ -45,6 +50,18 @@ SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
 
 DEFAULT_N_ENVS = 16
 """Environments built for an environment id (Table 1)."""
+DEFAULT_CURRICULUM: dict[str, Any] = {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500}
+"""The default recipe's curriculum (docs/AUX_A2C.md): tau from 0.1, up 0.1 each time 500 training
+episodes at the current tau succeed at 0.7 or more (RESULTS sections 45-49)."""
+AFTER_CURRICULUM = "curriculum"
+"""``augmentation_start`` for images augmented once the curriculum's gate opens at full difficulty."""
+DEFAULT_AUGMENTATION_START = AFTER_CURRICULUM
+"""The default recipe shows the images as stored until the learner masters full difficulty on them,
+augmented ones after (RESULTS 43-46 and 50-54)."""
+DEFAULT_LEARNING_RATE_DROPS = ((0.6, 0.5),)
+"""The default recipe halves the learning rate for the last 40% of the frames (RESULTS 53-54, 61)."""
+SCHEDULE_OPTIONS = ("curriculum", "augmentation_start", "learning_rate_drops")
+"""The default recipe's schedules: a model saved before they existed trained without them."""
 
 PAPER_TRAINING_FRAMES: dict[str, int] = {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000}
 """The paper's training budget per environment id (``learn()`` without an argument)."""
@@ -54,6 +71,30 @@ def _with_default_suffix(path: str | pathlib.Path, suffix: str) -> pathlib.Path:
     """``path``, with ``suffix`` added when it has none (what SB3's writers do)."""
     path = pathlib.Path(path)
     return path if path.suffix else path.with_name(path.name + suffix)
+
+
+def _flattened(callback: MaybeCallback) -> list[BaseCallback]:
+    """The callbacks in ``callback`` (a callback, a list of them, or None), CallbackLists opened."""
+    if callback is None:
+        return []
+    if isinstance(callback, CallbackList):
+        return [inner for c in callback.callbacks for inner in _flattened(c)]
+    if isinstance(callback, BaseCallback):
+        return [callback]
+    return [inner for c in callback for inner in _flattened(c)]
+
+
+def _saved_attribute_names(path: str | pathlib.Path | io.BufferedIOBase) -> set[str]:
+    """The learner attributes a saved zip holds (the keys of its ``data`` JSON), the zip left unread."""
+    if isinstance(path, io.BufferedIOBase):
+        position = path.tell()
+        try:
+            with zipfile.ZipFile(path) as archive:
+                return set(json.loads(archive.read("data")))
+        finally:
+            path.seek(position)
+    with zipfile.ZipFile(_with_default_suffix(path, ".zip")) as archive:
+        return set(json.loads(archive.read("data")))
 
 
 def paper_training_frames(env: VecEnv) -> int:
@@ -168,26 +209,59 @@ def _check_learner_numbers(gamma: float, ent_coef: float, vf_coef: float, max_gr
 
 
 def _checked_learning_rate_drops(drops: Sequence[Sequence[float]] | None) -> list[list[float]] | None:
-    """``learning_rate_drops`` as ``[[frames, factor], ...]`` (as JSON keeps them in a saved model), or None.
+    """``learning_rate_drops`` as ``[[progress, factor], ...]`` (as JSON keeps them in a saved model), or None.
 
-    :raises ValueError: an entry is no (frames >= 0, factor > 0) pair of finite numbers
+    :raises ValueError: an entry is no (progress in [0, 1], factor > 0) pair of finite numbers
     """
     if drops is None:
         return None
-    example = "e.g. [[3000000, 0.5]] halves the learning rate from 3M frames on"
+    example = "e.g. [[0.6, 0.5]] halves the learning rate for the last 40% of the frames"
     if isinstance(drops, (str, bytes)) or not isinstance(drops, Sequence):
-        raise ValueError(f"learning_rate_drops must be a list of [frames, factor] pairs ({example}), got {drops!r}")
+        raise ValueError(f"learning_rate_drops must be a list of [progress, factor] pairs ({example}), got {drops!r}")
     checked = []
     for entry in drops:
         if isinstance(entry, (str, bytes)) or not isinstance(entry, Sequence) or len(entry) != 2:
-            raise ValueError(f"learning_rate_drops: each entry is a [frames, factor] pair ({example}), got {entry!r}")
-        frames, factor = entry
-        check_number("learning_rate_drops frames", frames, 0)
+            raise ValueError(f"learning_rate_drops: each entry is a [progress, factor] pair ({example}), got {entry!r}")
+        progress, factor = entry
+        check_number("learning_rate_drops progress (a fraction of the frames to train)", progress, 0, 1)
         check_number("learning_rate_drops factor", factor, 0)
         if factor == 0:  # every later update would change nothing
             raise ValueError(f"learning_rate_drops: a factor must be > 0, got {factor!r} ({example})")
-        checked.append([float(frames), float(factor)])
+        checked.append([float(progress), float(factor)])
     return checked
+
+
+def _checked_augmentation_start(start: float | str | None, curriculum: dict[str, Any] | None) -> float | str | None:
+    """``augmentation_start``: :data:`AFTER_CURRICULUM`, a fraction of the frames to train, or None.
+
+    :raises ValueError: it is none of these, or :data:`AFTER_CURRICULUM` without a curriculum
+    """
+    if start == AFTER_CURRICULUM:
+        if curriculum is None:
+            raise ValueError(f"augmentation_start={AFTER_CURRICULUM!r} waits for the curriculum, and curriculum is None: "
+                             "give a fraction of the frames (e.g. 0.5) or None (the environments' own augment)")
+    elif start is not None:
+        check_number(f"augmentation_start ({AFTER_CURRICULUM!r}, or a fraction of the frames to train)", start, 0, 1)
+    return start
+
+
+def _checked_curriculum(curriculum: dict[str, Any] | None) -> dict[str, Any] | None:
+    """``curriculum`` as a plain dict of :class:`SuccessGatedCurriculumCallback` options, or None.
+
+    :raises ValueError: it is no dict, names an option the gate lacks, or gives a value it refuses
+    """
+    if curriculum is None:
+        return None
+    if not isinstance(curriculum, dict):
+        raise ValueError(f"curriculum must be a dict of SuccessGatedCurriculumCallback options (e.g. {DEFAULT_CURRICULUM}) "
+                         f"or None for no curriculum, got {curriculum!r}")
+    # augment_last is augmentation_start's to set.
+    options = set(inspect.signature(SuccessGatedCurriculumCallback.__init__).parameters) - {"self", "verbose", "augment_last"}
+    unknown = sorted(set(curriculum) - options)
+    if unknown:
+        raise ValueError(f"curriculum: unknown option(s) {unknown}; SuccessGatedCurriculumCallback takes {sorted(options)}")
+    SuccessGatedCurriculumCallback(**curriculum)  # its own checks, before any training
+    return dict(curriculum)
 
 
 def _check_options(
@@ -257,7 +331,9 @@ class AuxA2C(A2C):
     entropy loss + sum_i weight_i * aux_loss_i`` over the whole ``n_envs x n_steps`` rollout
     (one sequence per environment) plus, for replay tasks, one shared batch of replay
     sequences (one trunk pass) and any batch a task samples itself. Defaults are the paper's
-    ("ours", Table 1).
+    ("ours", Table 1), with the default recipe's schedules (curriculum, augmentation, learning-rate
+    drop; docs/AUX_A2C.md) on top; ``curriculum=None, augmentation_start=None,
+    learning_rate_drops=None`` (with the paper's curriculum as a callback) is the paper's configuration.
 
     :param policy: ``"NavPolicy"`` or a NavPolicy subclass
     :param env: an environment, or a registered id: then ``n_envs`` copies are built with
@@ -266,9 +342,20 @@ class AuxA2C(A2C):
     :param learning_rate_decay_frames: the learning rate is further multiplied by
         ``1 - frames / learning_rate_decay_frames`` (Table 1: toward 0 over 4e7 frames, whatever
         the length of the run); None disables it
-    :param learning_rate_drops: ``[[frames, factor], ...]``: from each ``frames`` on, the learning
-        rate is further multiplied by its ``factor`` (e.g. ``[[3e6, 0.5]]``: half from 3M frames on);
-        None: no drops
+    :param learning_rate_drops: ``[[progress, factor], ...]``: once that fraction of the ``learn``
+        call's frames is trained, the learning rate is further multiplied by ``factor`` (the default
+        ``[[0.6, 0.5]]``: half for the last 40%); None: no drops
+    :param curriculum: options of the :class:`~sb3_aux.common.callbacks.SuccessGatedCurriculumCallback`
+        that every ``learn`` call runs (the default: tau from 0.1, up 0.1 whenever 500 training
+        episodes at the current tau succeed at 0.7); applied to environments with
+        ``set_complexity`` (the sb3-aux envs), others are left at their own difficulty. None: no
+        curriculum (e.g. to give a ``CurriculumCallback`` of your own, as the paper's configuration does)
+    :param augmentation_start: when the environments start to show augmented images, the images as
+        stored before: ``"curriculum"`` (the default) once the curriculum's gate opens at full
+        difficulty (its last level), or a fraction of the ``learn`` call's frames (an
+        :class:`~sb3_aux.common.callbacks.AugmentationScheduleCallback`). Applied to environments with
+        ``set_augment`` (``VisNav-Real-v0``), others are left as they are. None: the environments'
+        own ``augment`` throughout
     :param n_steps: rollout length per environment
     :param gamma: discount
     :param ent_coef: entropy weight
@@ -309,7 +396,9 @@ class AuxA2C(A2C):
         env: GymEnv | str | None,
         learning_rate: float | Schedule = 7e-4,
         learning_rate_decay_frames: float | None = 4e7,
-        learning_rate_drops: Sequence[Sequence[float]] | None = None,
+        learning_rate_drops: Sequence[Sequence[float]] | None = DEFAULT_LEARNING_RATE_DROPS,
+        curriculum: dict[str, Any] | None = DEFAULT_CURRICULUM,
+        augmentation_start: float | str | None = DEFAULT_AUGMENTATION_START,
         n_steps: int = 20,
         gamma: float = 0.99,
         ent_coef: float = 0.001,
@@ -375,6 +464,9 @@ class AuxA2C(A2C):
         )
         self.learning_rate_decay_frames = learning_rate_decay_frames
         self.learning_rate_drops = _checked_learning_rate_drops(learning_rate_drops)
+        self.curriculum = _checked_curriculum(curriculum)
+        self.augmentation_start = _checked_augmentation_start(augmentation_start, self.curriculum)
+        self._schedules: list[BaseCallback] = []  # this run's, built by learn() (not saved: a checkpoint holds their state)
         self.aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights, aux_options)
         self.replay_buffer_size = replay_buffer_size
         self.replay_batch_size = replay_batch_size
@@ -464,8 +556,8 @@ class AuxA2C(A2C):
         learning_rate = self.lr_schedule(self._current_progress_remaining)
         if self.learning_rate_decay_frames is not None:
             learning_rate *= max(0.0, 1.0 - self.num_timesteps / self.learning_rate_decay_frames)
-        for frames, factor in self.learning_rate_drops or ():
-            if self.num_timesteps >= frames:
+        for progress, factor in self.learning_rate_drops or ():
+            if 1.0 - self._current_progress_remaining >= progress:
                 learning_rate *= factor
         self.logger.record("train/learning_rate", learning_rate)
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
@@ -692,14 +784,48 @@ class AuxA2C(A2C):
         elif total_timesteps is None:
             assert self.env is not None, "learn() needs an environment"
             total_timesteps = paper_training_frames(self.env)
+        budget = total_timesteps + (0 if reset_num_timesteps else self.num_timesteps)
+        schedules = self._schedule_callbacks(callback, budget, fresh=reset_num_timesteps)
         return super().learn(
             total_timesteps=total_timesteps,
-            callback=callback,
+            callback=[*schedules, callback] if isinstance(callback, BaseCallback) else [*schedules, *(callback or [])],
             log_interval=log_interval,
             tb_log_name=tb_log_name,
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+    def _schedule_callbacks(self, callback: MaybeCallback, budget: int, fresh: bool) -> list[BaseCallback]:
+        """The callbacks of ``curriculum`` and ``augmentation_start`` for a ``learn`` call that trains up
+        to ``budget`` frames in all. The curriculum's gate is this run's: a call that goes on with the
+        run (``fresh`` False) keeps its tau and its count of episodes.
+
+        :raises ValueError: ``callback`` brings a curriculum or augmentation schedule of its own
+        """
+        given = _flattened(callback)
+        for option, kinds in (("curriculum", (CurriculumCallback, SuccessGatedCurriculumCallback)),
+                              ("augmentation_start", (AugmentationScheduleCallback,))):
+            clashing = [type(c).__name__ for c in given if isinstance(c, kinds)]
+            if clashing and getattr(self, option) is not None:
+                raise ValueError(f"the callbacks {clashing} set what AuxA2C's {option}={getattr(self, option)!r} "
+                                 f"already schedules; give {option}=None (YAML: {option}: null) to use your own")
+        assert self.env is not None, "learn() needs an environment"
+        schedules: list[BaseCallback] = []
+        augments = self.augmentation_start is not None and self.env.has_attr("set_augment")
+        if self.curriculum is not None and self.env.has_attr("set_complexity"):
+            gate = next((c for c in self._schedules if isinstance(c, SuccessGatedCurriculumCallback)), None)
+            schedules.append(self._curriculum_gate() if gate is None or fresh else gate)
+        if augments and self.augmentation_start != AFTER_CURRICULUM:
+            schedules.append(AugmentationScheduleCallback(round(self.augmentation_start * budget)))
+        self._schedules = schedules
+        return schedules
+
+    def _curriculum_gate(self) -> SuccessGatedCurriculumCallback:
+        """A new gate of ``curriculum``, with augmentation as its last level where ``augmentation_start``
+        asks for that and the environments augment."""
+        assert self.curriculum is not None and self.env is not None
+        augment_last = self.augmentation_start == AFTER_CURRICULUM and self.env.has_attr("set_augment")
+        return SuccessGatedCurriculumCallback(**self.curriculum, augment_last=augment_last, verbose=self.verbose)
 
     def save(
         self,
@@ -762,7 +888,15 @@ class AuxA2C(A2C):
         requested = kwargs.pop("aux_tasks", None)
         requested_weights = kwargs.pop("aux_weights", None)
         requested_options = kwargs.pop("aux_options", None)
+        saved_names = _saved_attribute_names(path)
         model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        for option in SCHEDULE_OPTIONS:  # saved before the default recipe: it trained without its schedules
+            if option not in saved_names and option not in kwargs:
+                setattr(model, option, None)
+        # load() puts its keyword arguments (rl-zoo3's hyperparameters, for -i) in place unchecked.
+        model.learning_rate_drops = _checked_learning_rate_drops(model.learning_rate_drops)
+        model.curriculum = _checked_curriculum(model.curriculum)
+        model.augmentation_start = _checked_augmentation_start(model.augmentation_start, model.curriculum)
         if (requested_weights is not None or requested_options is not None) and requested is None:
             requested = model.aux_task_config
         if requested is not None and resolve_aux_tasks(requested, requested_weights, requested_options) != model.aux_task_config:
@@ -796,6 +930,8 @@ class AuxA2C(A2C):
             "tensorboard_dir": self.logger.dir if any(isinstance(output, TensorBoardOutputFormat)
                                                       for output in self.logger.output_formats) else None,
             "callbacks": [callback.state_dict() if hasattr(callback, "state_dict") else None for callback in callbacks],
+            "curriculum": next((c.state_dict() for c in self._schedules if isinstance(c, SuccessGatedCurriculumCallback)),
+                               None),
         }
         folder.mkdir(parents=True, exist_ok=True)
         self.save(folder / "model.zip")
@@ -850,6 +986,10 @@ class AuxA2C(A2C):
             callback.n_calls = model.num_timesteps // model.n_envs
             if saved is not None:
                 callback.load_state_dict(saved)
+        if state.get("curriculum") is not None:  # the next learn() goes on with this gate
+            gate = model._curriculum_gate()
+            gate.load_state_dict(state["curriculum"])
+            model._schedules = [gate]
         resume.restore_rng_states(state["rng"])
         if state["tensorboard_dir"] is not None:  # the run's own folder, not the newest of its name
             model.set_logger(configure(state["tensorboard_dir"], ["stdout", "tensorboard"] if model.verbose >= 1 else ["tensorboard"]))
@@ -898,7 +1038,7 @@ class AuxA2C(A2C):
         return model
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_last_lstm_states", "_continues_run"]
+        return [*super()._excluded_save_params(), "_last_lstm_states", "_continues_run", "_schedules"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "policy.optimizer", "aux_tasks"], []

@@ -92,6 +92,10 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     :param window: episodes at the current tau that the success rate is taken over (>= 1)
     :param hold_frames: the gate stays shut until this many frames (``model.num_timesteps``) are
         trained: tau is held at ``start`` for a first phase, then rises as the learner succeeds
+    :param augment_last: one more level after ``end``: the environments show the images as stored
+        (``set_augment(False)``, ``VisNav-Real-v0``) until the gate opens at ``end``, augmented ones
+        after (logged as ``augmentation/on``); the learner masters each difficulty on clean images
+        before it must see through A2C-VN's augmentation
     """
 
     def __init__(
@@ -102,6 +106,7 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         threshold: float = 0.4,
         window: int = 500,
         hold_frames: int = 0,
+        augment_last: bool = False,
         verbose: int = 0,
     ):
         super().__init__(verbose)
@@ -118,6 +123,9 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         except ValueError as error:
             raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from error
         self.hold_frames = hold_frames
+        self.augment_last = augment_last
+        self.augmenting = False
+        """Whether the gate has opened at ``end`` (with ``augment_last``: the images are augmented)."""
         self.tau = start
         self.end = end
         self.step = step
@@ -127,16 +135,23 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         """(frames, new tau) of every rise, for reports."""
         self._counts: np.ndarray | None = None  # per env: does its current episode count?
 
+    def _init_callback(self) -> None:
+        if self.augment_last and not self.training_env.has_attr("set_augment"):
+            raise ValueError("SuccessGatedCurriculumCallback(augment_last=True) switches the environments' set_augment(), "
+                             "which these lack: it is for VisNav-Real-v0 (the dataset env); leave augment_last False")
+
     def _on_training_start(self) -> None:
         if self._counts is None or len(self._counts) != self.training_env.num_envs:  # else restored by load_state_dict
             self._counts = np.zeros(self.training_env.num_envs, dtype=bool)
 
     def state_dict(self) -> dict[str, Any]:
-        """tau, the episodes counted at it, its rises, and which environments' episodes count."""
+        """tau, the episodes counted at it, its rises, which environments' episodes count, and whether
+        the images are augmented."""
         return {"tau": self.tau, "successes": list(self.successes), "raised_at": list(self.raised_at),
-                "counts": None if self._counts is None else self._counts.copy()}
+                "counts": None if self._counts is None else self._counts.copy(), "augmenting": self.augmenting}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.augmenting = state.get("augmenting", False)
         self.tau = state["tau"]
         self.successes.clear()
         self.successes.extend(state["successes"])
@@ -154,7 +169,14 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             self._counts[:] = False
             if self.verbose:
                 print(f"curriculum: complexity {self.tau:g} at {self.num_timesteps} frames")
+        elif gate_open and not self.augmenting:  # mastered at end: the last level
+            self.augmenting = True
+            if self.augment_last and self.verbose:
+                print(f"curriculum: augmented images from {self.num_timesteps} frames")
         _apply_complexity(self, self.tau)
+        if self.augment_last:
+            self.training_env.env_method("set_augment", self.augmenting)
+            self.logger.record("augmentation/on", float(self.augmenting))
 
     def _on_step(self) -> bool:
         for env_index in np.flatnonzero(self.locals["dones"]):

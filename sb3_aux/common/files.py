@@ -15,6 +15,9 @@ import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
+
+import yaml
 
 
 def _umask() -> int:
@@ -102,3 +105,33 @@ def atomic_copy(source: str | os.PathLike, destination: str | os.PathLike) -> Pa
     with atomic_path(destination, keep_mode=True) as temporary:
         shutil.copy2(source, temporary)
     return Path(destination)
+
+
+class _ZooYamlLoader(yaml.SafeLoader):
+    """YAML's safe loader, plus the two Python tags rl-zoo3's ``args.yml`` / ``config.yml`` use: an
+    OrderedDict as a list of pairs, and a tuple. Any other Python tag is refused: a file from
+    elsewhere (an archived run) cannot make loading it run code, as rl-zoo3's own
+    ``yaml.unsafe_load`` would."""
+
+
+def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict[str, Any]:
+    (pairs,) = loader.construct_sequence(node, deep=True)
+    return dict(pairs)
+
+
+_ZooYamlLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict", _ordered_dict)
+_ZooYamlLoader.add_constructor("tag:yaml.org,2002:python/tuple", yaml.FullLoader.construct_python_tuple)
+
+
+def read_run_yaml(path: Path) -> dict[str, Any]:
+    """A run's ``args.yml`` or ``config.yml``.
+
+    :raises ValueError: the file asks for a Python object other than rl-zoo3's OrderedDict
+    """
+    try:
+        return dict(yaml.load(path.read_text(), Loader=_ZooYamlLoader) or {})
+    except yaml.constructor.ConstructorError as error:
+        where = f", line {error.problem_mark.line + 1}" if error.problem_mark else ""
+        raise ValueError(f"{path}{where}: {error.problem}; sb3-aux reads run files with YAML's "
+                         "safe loader, which builds no Python object but rl-zoo3's OrderedDicts and tuples: this file was not "
+                         "written by rl-zoo3, or was changed since. Restore the run's own file, or drop the run") from None

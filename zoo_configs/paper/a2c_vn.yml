@@ -1,0 +1,70 @@
+# The paper's literal configuration of A2C-VN, one name away from the default recipe:
+#   sb3-aux train --method a2c_vn --paper --env VisNav-Real-v0
+# It is not the default: on the dataset its reward (-0.1 for a wrong terminate) and curriculum (tau
+# 0.3 rising to 1 on a fixed ramp) make every method learn never to terminate, SR about 0
+# (docs/RESULTS.md sections 1-3). The default recipe, zoo_configs/a2c_vn.yml, differs in the
+# reward, the curriculum, the augmentation's and the learning rate's schedules (docs/AUX_A2C.md).
+# Every run of docs/RESULTS.md was trained from this file (benchmarks/reproduce_paper.py uses it).
+#
+# rl-zoo3 hyperparameters of A2C-VN as its code has it (docs/FIDELITY.md): the `a2c_vn` preset's tasks
+# (pixel control 0.05 on 2-pixel cells, reward prediction, value replay, one reconstruction head for
+# RGB, goal RGB and depth at 42x42, weight 0.1), a replay batch of 16 sequences per task, and no update
+# before the replay is full (2000 rows x 16 envs). The rest is PAPER.md Table 1, under which the paper
+# compares every method (A2C-VN's own gamma on the real robot is 0.9, its learning rate 5e-4 over 6e7).
+#   sb3-aux train --method a2c_vn --paper --env VisNav-Real-v0 -f logs
+# Sim-to-real fine-tuning (paper Table 4): train on VisNav-House-v0, then
+#   sb3-aux train --method a2c_vn --paper --env VisNav-Real-v0 -i logs/aux_a2c/VisNav-House-v0_1/VisNav-House-v0.zip
+
+VisNav-House-v0:
+  n_timesteps: !!float 8e6
+  policy: NavPolicy
+  # The paper's reward and no schedule of the default recipe's (AuxA2C's defaults since it):
+  env_kwargs:
+    wrong_terminate_reward: -0.1
+  curriculum: null
+  augmentation_start: null
+  learning_rate_drops: null
+  aux_tasks: a2c_vn
+  n_envs: 16
+  n_steps: 20
+  gamma: 0.99
+  learning_rate: !!float 7e-4
+  learning_rate_decay_frames: !!float 4e7
+  ent_coef: 0.001
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  replay_buffer_size: 2000
+  replay_batch_size: 16
+  replay_batching: per_task
+  learning_starts: 32000
+
+VisNav-Real-v0:
+  n_timesteps: !!float 1e7
+  policy: NavPolicy
+  # The paper's reward and no schedule of the default recipe's (AuxA2C's defaults since it):
+  env_kwargs:
+    wrong_terminate_reward: -0.1
+  curriculum: null
+  augmentation_start: null
+  learning_rate_drops: null
+  aux_tasks: a2c_vn
+  n_envs: 16
+  n_steps: 20
+  gamma: 0.99
+  learning_rate: !!float 7e-4
+  learning_rate_decay_frames: !!float 4e7
+  ent_coef: 0.001
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  replay_buffer_size: 2000
+  replay_batch_size: 16
+  replay_batching: per_task
+  learning_starts: 32000
+  # The paper's curriculum, complexity 0.3 rising to 1.0, on A2C-VN's timing: held until 0.5M frames,
+  # full difficulty from 4.5M (docs/FIDELITY.md).
+  callback:
+    - sb3_aux.common.callbacks.CurriculumCallback:
+        start: 0.3
+        end: 1.0
+        ramp_start_frames: 500000
+        ramp_end_frames: 4500000
