@@ -27,8 +27,9 @@ from sb3_aux.envs.dataset_env import DatasetNavEnv
 from sb3_aux.zoo import TRAINING_LOCK, method_config_path
 
 LEARNER = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4, seed=3, device="cpu",
-               curriculum={"window": 20, "threshold": 0.15})
-"""A small learner with the default recipe's schedules: its curriculum's gate opens within a few hundred frames."""
+               curriculum={"window": 20, "threshold": 0.15}, augmentation_start=0.5)
+"""A small learner with the default recipe's gate (opening within a few hundred frames) and images augmented
+from half the frames on."""
 TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4"]
 
 

@@ -149,14 +149,14 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     model = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
     assert model.num_timesteps == 40 and model.n_envs == 2
     assert model.aux_task_config == resolve_aux_tasks("ours", {"depth_prediction": 0.2})
-    # The default recipe's schedules ran: the gate held tau at 0.1 (no window of 500 episodes yet), and the
-    # images were augmented from the 20th frame on.
+    # The default recipe's schedules ran: the gate held tau at 0.1 (no window of 500 episodes yet), and with
+    # it the images as stored (augmented only once it opens at tau 1).
     (events,) = (tensorboard / "VisNav-Real-v0").glob("AuxA2C_1")
     accumulator = EventAccumulator(str(events))
     accumulator.Reload()
     complexities = [event.value for event in accumulator.Scalars("curriculum/complexity")]
     assert complexities == [pytest.approx(0.1)] * len(complexities) and complexities
-    assert [event.value for event in accumulator.Scalars("augmentation/on")] == [0.0, 0.0, 1.0, 1.0]
+    assert [event.value for event in accumulator.Scalars("augmentation/on")] == [0.0, 0.0, 0.0, 0.0]
 
     out = tmp_path / "eval" / "ours"
     capsys.readouterr()
