@@ -41,8 +41,9 @@ def main() -> None:
                         help="variants to time; ratios are to the first")
     args = parser.parse_args()
     th.set_num_threads(args.threads)
-    env_kwargs = {"verbose": 0, "augment": False}
-    models = {name: AuxA2C("NavPolicy", "VisNav-Real-v0", env_kwargs=env_kwargs, seed=0, device="cpu", **VARIANTS[name])
+    env_kwargs = {"verbose": 0, "augment": False}  # the images as stored, at full difficulty: no schedules
+    models = {name: AuxA2C("NavPolicy", "VisNav-Real-v0", env_kwargs=env_kwargs, seed=0, device="cpu", curriculum=None,
+                           augmentation_start=None, **VARIANTS[name])
               for name in args.variants}
     for model in models.values():
         model.learn(args.warmup_frames)

@@ -8,11 +8,13 @@
     python benchmarks/reproduce_paper.py --hyperparams learning_rate_decay_frames:1e6   # a lever, in its own run labels
     python benchmarks/reproduce_paper.py --method-hyperparams ours "aux_weights:{'attention_reconstruction': 0.1}"
     python benchmarks/reproduce_paper.py --fine-tune tau0.1 1000000 --frames 300000 --gated-curriculum 0.1 0.1 0.8
+    python benchmarks/reproduce_paper.py --recipe --frames 5e6 --checkpoint-frames 250000 --checkpoint-eval 200 1  # the defaults
     python benchmarks/reproduce_paper.py --fine-tune LONG-LABEL_SUFFIX 500000 --fine-tune-label section51 ...   # a chain's short name
 
 Every run is ``sb3-aux train --method M --paper --env E -f LOG_ROOT/M --seed S -n FRAMES``: the paper's
-configuration (``zoo_configs/paper/``) that every section of RESULTS started from, with the flags below
-over it (through
+configuration (``zoo_configs/paper/``) that every section of RESULTS before the default recipe started
+from, with the flags below over it; with ``--recipe``, ``sb3-aux train`` without ``--paper``: the
+default recipe (``zoo_configs/``), as one run (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
 notebooks read the same runs). Each finished run's model is evaluated on the fixed task list
 (``--eval-episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
@@ -625,6 +627,11 @@ def main() -> None:
                         help="one method's seeds instead of --seeds (repeat it per method), e.g. ours 1: a block "
                              "that reports fewer seeds of one method than its log root holds")
     parser.add_argument("--frames", type=float, help="frames per run (default: 1e6 on either environment)")
+    parser.add_argument("--recipe", action="store_true",
+                        help="train the default recipe (zoo_configs/<method>.yml: sb3-aux train without --paper) "
+                             "rather than the paper's configuration; runs are labelled <method>-recipe... The flags "
+                             "that schedule what the recipe schedules itself (--curriculum, --gated-curriculum, "
+                             "--fine-tune) are refused with it")
     parser.add_argument("--curriculum", nargs=2, type=float, metavar=("START", "HOLD_FRAMES"),
                         help="curriculum of every environment given: tau held at START for HOLD_FRAMES, then linear "
                              "to 1 at the end (the files': VisNav-Real-v0 0.3 rising from the start, the houses none); "
@@ -758,9 +765,15 @@ def main() -> None:
                      "drop --include-stopped")
     th.set_num_threads(args.threads)
 
+    chain = [flag for flag, given in (("--curriculum", args.curriculum), ("--gated-curriculum", args.gated_curriculum),
+                                      ("--fine-tune", args.fine_tune)) if given]
+    if args.recipe and chain:
+        parser.error(f"--recipe trains the default recipe as one run, whose curriculum is its own: drop {', '.join(chain)} "
+                     "(or change the recipe's curriculum with --hyperparams \"curriculum:{...}\")")
+
     figures = args.results.parent / "results"
     figures.mkdir(parents=True, exist_ok=True)
-    hyperparams, label_suffix = {}, ""  # -params and run label of every run
+    hyperparams, label_suffix = {}, "-recipe" if args.recipe else ""  # -params and run label of every run
     if args.curriculum:
         start, hold = args.curriculum
         schedule = {"start": start, "end": 1.0, "ramp_start_frames": int(hold)}
@@ -826,7 +839,7 @@ def main() -> None:
     plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),
                                hyperparams=hyperparams, env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
                                eval_envs=args.eval_envs, train_args=("--num-threads", str(args.threads), *checkpoint_args),
-                               paper=True)  # every section's runs: the paper's files, with the flags above over them
+                               paper=not args.recipe)  # RESULTS' sections: the paper's files, the flags above over them
              for env_id in args.envs}
 
     def method_plan(env_id: str, method: str) -> runs.Plan:

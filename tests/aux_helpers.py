@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
+import json
+import random
 from pathlib import Path
 
 import cv2
+import gymnasium as gym
 import numpy as np
 import pytest
+import torch as th
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
 from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.envs.dataset_format import write_dataset
+from sb3_aux.evaluation import evaluate_navigation
 
 HEADING_YAWS = (0.0, np.pi / 2, np.pi, -np.pi / 2)
 FORWARD_STEPS = ((1, 0), (0, 1), (-1, 0), (0, -1))
@@ -86,17 +91,20 @@ def room_env_kwargs(dataset: Path, resolution: int = SMALL_RESOLUTION) -> dict:
 
 
 def small_learner(dataset: Path, aux_tasks="ours", n_envs: int = 2, seed: int = 0, resolution: int = SMALL_RESOLUTION,
-                  device: str = "cpu", **kwargs) -> AuxA2C:
+                  device: str = "cpu", augment: bool = False, **kwargs) -> AuxA2C:
     """An AuxA2C on the room with few envs, short rollouts and a small replay, on ``device``; the
-    room's images are resized to ``resolution`` on load."""
-    options = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4)
+    room's images are resized to ``resolution`` on load, and shown as stored unless ``augment``
+    (then no augmentation schedule unless ``kwargs`` give one: AuxA2C refuses to override the
+    environments' ``augment=False``)."""
+    options = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_sequence_length=4,
+                   **({} if augment else {"augmentation_start": None}))
     options.update(kwargs)
     return AuxA2C(
         "NavPolicy",
         "VisNav-Real-v0",
         aux_tasks=aux_tasks,
         n_envs=n_envs,
-        env_kwargs=room_env_kwargs(dataset, resolution),
+        env_kwargs={**room_env_kwargs(dataset, resolution), "augment": augment},
         seed=seed,
         device=device,
         **options,
@@ -148,3 +156,36 @@ class SiblingRunCallback(BaseCallback):
 
     def _on_step(self) -> bool:
         return True
+
+
+class StopWhenSolved(BaseCallback):
+    """Every ``eval_frames`` frames, plays ``episodes`` episodes of the fixed task list (episode k from
+    seed k, the policy's sampled actions) on ``gym.make("VisNav-Real-v0", **env_kwargs)``, appends
+    ``{"frames", "SR"}`` to the JSON-lines file ``record``, and stops training once SR reaches
+    ``threshold``. The random generators are put back after each reading, so the run trains what it
+    would without this callback, up to where it stops."""
+
+    def __init__(self, env_kwargs: dict, record: str, eval_frames: int = 25_000, episodes: int = 200,
+                 threshold: float = 0.8, eval_envs: int = 8):
+        super().__init__()
+        self.env_kwargs, self.record = dict(env_kwargs), Path(record)
+        self.eval_frames, self.episodes, self.threshold, self.eval_envs = eval_frames, episodes, threshold, eval_envs
+        self._next = eval_frames
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps < self._next:
+            return True
+        self._next += self.eval_frames
+        states = random.getstate(), np.random.get_state(), th.get_rng_state()
+        envs = [gym.make("VisNav-Real-v0", **self.env_kwargs) for _ in range(self.eval_envs)]
+        try:
+            success_rate = evaluate_navigation(self.model, envs, n_episodes=self.episodes, seed=0, deterministic=False).SR
+        finally:
+            for env in envs:
+                env.close()
+            random.setstate(states[0])
+            np.random.set_state(states[1])
+            th.set_rng_state(states[2])
+        with self.record.open("a") as file:
+            file.write(json.dumps({"frames": self.num_timesteps, "SR": success_rate}) + "\n")
+        return success_rate < self.threshold

@@ -61,8 +61,8 @@ def _assert_same_parameters(a: AuxA2C, b: AuxA2C) -> None:
 
 def test_defaults_are_the_papers_learner_with_the_default_recipe(room_dataset) -> None:  # noqa: F811
     model = AuxA2C("NavPolicy", "VisNav-Real-v0", env_kwargs=room_env_kwargs(room_dataset), device="cpu")
-    assert model.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500}
-    assert model.augmentation_start == "curriculum" and model.learning_rate_drops == [[0.6, 0.5]]
+    assert model.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "full_difficulty_by": 0.5}
+    assert model.augmentation_start == "curriculum" and model.learning_rate_drops == [[0.75, 0.5]]
     assert model.env.get_attr("wrong_terminate_reward") == [0.0] * 16  # A2C-VN's, the environments' default
     assert model.n_envs == 16 and model.n_steps == 20
     assert (model.gamma, model.ent_coef, model.vf_coef, model.max_grad_norm) == (0.99, 0.001, 0.5, 0.5)
@@ -149,7 +149,8 @@ def test_learning_rate_drops_multiply_the_rate_once_their_share_of_the_frames_is
     ({"curriculum": {"threshold": 2}}, "SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got 2"),
     ({"curriculum": 0.1}, "curriculum must be a dict of SuccessGatedCurriculumCallback options"),
     ({"augmentation_start": 1.5}, "augmentation_start ('curriculum', or a fraction of the frames to train) must be a number in [0, 1], got 1.5"),
-    ({"curriculum": None}, "augmentation_start='curriculum' waits for the curriculum, and curriculum is None"),
+    ({"curriculum": None, "augmentation_start": "curriculum"},
+     "augmentation_start='curriculum' waits for the curriculum, and curriculum is None"),
     ({"curriculum": {"augment_last": True}}, "curriculum: unknown option(s) ['augment_last']"),
     ({"gradient_share_interval": 0}, "gradient_share_interval must be a whole number >= 1, got 0"),
     ({"gamma": float("nan")}, "gamma must be a number in [0, 1], got nan"),
@@ -472,7 +473,7 @@ def test_a_non_finite_reward_or_observation_stops_training_by_name(room_dataset,
     envs = [lambda: DatasetNavEnv(**room_env_kwargs(room_dataset)),
             lambda: _Corrupting(DatasetNavEnv(**room_env_kwargs(room_dataset)), what, after=13)]
     model = AuxA2C("NavPolicy", DummyVecEnv(envs), aux_tasks="unreal", n_steps=5, replay_buffer_size=60,
-                   replay_batch_size=2, replay_sequence_length=4, seed=0, device="cpu")
+                   replay_batch_size=2, replay_sequence_length=4, seed=0, device="cpu", augmentation_start=None)
     with pytest.raises(ValueError, match=re.escape(message)):
         model.learn(100)
     assert model._n_updates == 2 and model.num_timesteps == 24  # stopped in the third rollout
@@ -488,11 +489,11 @@ def test_a_non_finite_task_loss_stops_training_before_the_update_by_name(room_da
 
 
 def test_a_model_saved_before_the_default_recipe_loads_without_its_schedules(room_dataset, tmp_path) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac")
+    model = small_learner(room_dataset, "paac", augment=True)
     model.save(tmp_path / "model.zip")
     loaded = AuxA2C.load(tmp_path / "model.zip", device="cpu")
-    assert loaded.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500}
-    assert loaded.augmentation_start == "curriculum" and loaded.learning_rate_drops == [[0.6, 0.5]]
+    assert loaded.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "full_difficulty_by": 0.5}
+    assert loaded.augmentation_start == "curriculum" and loaded.learning_rate_drops == [[0.75, 0.5]]
     # The same zip as an older sb3-aux wrote it: no schedule options among the saved attributes.
     with zipfile.ZipFile(tmp_path / "model.zip") as source, zipfile.ZipFile(tmp_path / "old.zip", "w") as target:
         for item in source.infolist():

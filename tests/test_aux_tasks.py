@@ -281,7 +281,7 @@ def _time_limited_learner(dataset, **kwargs) -> AuxA2C:
     env_kwargs = {**room_env_kwargs(dataset), "max_episode_steps": 4, "wrong_terminate_reward": 0.0}
     learner = AuxA2C("NavPolicy", "VisNav-Real-v0", n_envs=2, env_kwargs=env_kwargs,
                      seed=0, device="cpu", n_steps=8, replay_buffer_size=100, replay_batch_size=2,
-                     replay_sequence_length=4, **kwargs)
+                     replay_sequence_length=4, augmentation_start=None, **kwargs)
     return learner.learn(160)
 
 

@@ -98,7 +98,8 @@ class _WithoutSuccessFlag(gym.Wrapper):
 def test_success_gate_needs_the_success_flag(room_dataset) -> None:  # noqa: F811
     env = make_vec_env("VisNav-Real-v0", n_envs=2, seed=0, env_kwargs=room_env_kwargs(room_dataset),
                        wrapper_class=_WithoutSuccessFlag)
-    model = AuxA2C("NavPolicy", env, aux_tasks="paac", n_steps=5, seed=0, device="cpu")  # the learner's own gate
+    model = AuxA2C("NavPolicy", env, aux_tasks="paac", n_steps=5, seed=0, device="cpu",
+                   augmentation_start=None)  # the learner's own gate
     with pytest.raises(ValueError, match=r"needs info\['is_success'\].*or use CurriculumCallback"):
         model.learn(2000)
 
@@ -184,21 +185,21 @@ class _RolloutStarts(BaseCallback):
 
 
 def test_the_learner_runs_the_default_recipes_schedules_itself(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac")  # the defaults: a success gate from tau 0.1, and the images
-    model.env.env_method("set_augment", True)    # as stored until it opens at tau 1, whatever the env's own
+    model = small_learner(room_dataset, "paac", augment=True)  # the defaults: a success gate from tau 0.1 due
+    # at tau 1 by half the frames, and the images of augmenting environments as stored until it opens at tau 1
     starts = _RolloutStarts()
     model.learn(40, callback=starts)  # rollouts start at 0, 10, 20 and 30 frames
-    assert starts.seen == [(pytest.approx(0.1), False)] * 4
-    assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(0.1)
+    assert starts.seen == [(pytest.approx(tau), False) for tau in (0.1, 0.5, 1.0, 1.0)]  # no 500 episodes yet
+    assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(1.0)
     assert model.logger.name_to_value["augmentation/on"] == 0.0
 
 
 def test_augmentation_from_a_share_of_the_frames(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac", augmentation_start=0.5)
-    assert model.env.get_attr("augment") == [False, False]  # built with the images as stored...
+    model = small_learner(room_dataset, "paac", augment=True, augmentation_start=0.5)
+    assert model.env.get_attr("augment") == [True, True]  # built augmenting, shown as stored at first...
     starts = _RolloutStarts()
     model.learn(40, callback=starts)
-    assert starts.seen == [(pytest.approx(0.1), False)] * 2 + [(pytest.approx(0.1), True)] * 2  # ...augmented from 20 on
+    assert [augmented for _, augmented in starts.seen] == [False, False, True, True]  # ...augmented from 20 on
     assert model.logger.name_to_value["augmentation/on"] == 1.0
 
 
@@ -220,10 +221,66 @@ def test_the_gates_last_level_augments_the_images(room_dataset) -> None:  # noqa
 
 
 def test_the_learner_refuses_a_second_curriculum_or_augmentation_schedule(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac")
+    model = small_learner(room_dataset, "paac", augment=True)
     with pytest.raises(ValueError, match=r"\['CurriculumCallback'\] set what AuxA2C's curriculum=.* give curriculum=None"):
         model.learn(20, callback=CurriculumCallback())
     with pytest.raises(ValueError, match=r"give augmentation_start=None \(YAML: augmentation_start: null\)"):
         model.learn(20, callback=[AugmentationScheduleCallback(start_frames=0)])
     small_learner(room_dataset, "paac", curriculum=None, augmentation_start=None).learn(
         20, callback=[CurriculumCallback(), AugmentationScheduleCallback(start_frames=0)])  # their own, then
+
+
+@pytest.mark.parametrize("built, message", [
+    ({"complexity": 0.3}, r"built with complexity=\[0.3\], which AuxA2C's curriculum=.* give curriculum=None"),
+    ({"augment": False}, r"built with augment=\[False\], which AuxA2C's augmentation_start='curriculum' would "
+                         r"override; give augmentation_start=None \(YAML: augmentation_start: null\)")])
+def test_the_learner_refuses_to_override_how_the_environments_were_built(room_dataset, built, message) -> None:  # noqa: F811
+    model = AuxA2C("NavPolicy", "VisNav-Real-v0", aux_tasks="paac", n_envs=2, n_steps=5, device="cpu",
+                   env_kwargs={**room_env_kwargs(room_dataset), "augment": True, **built})
+    with pytest.raises(ValueError, match=message):
+        model.learn(10)
+    assert model.num_timesteps == 0
+    option = "curriculum" if "complexity" in built else "augmentation_start"
+    model = AuxA2C("NavPolicy", "VisNav-Real-v0", aux_tasks="paac", n_envs=2, n_steps=5, device="cpu",
+                   env_kwargs={**room_env_kwargs(room_dataset), "augment": True, **built}, **{option: None},
+                   **({"augmentation_start": None} if option == "curriculum" else {}))
+    model.learn(10)  # the environments' own setting, held
+    assert model.env.get_attr(*built) == [*built.values()] * 2
+
+
+class _StopAt(BaseCallback):
+    """Stops training (``_on_step`` False) once ``frames`` are trained."""
+
+    def __init__(self, frames: int):
+        super().__init__()
+        self.frames = frames
+
+    def _on_step(self) -> bool:
+        return self.num_timesteps < self.frames
+
+
+def test_the_gates_deadline_raises_tau_on_a_ramp_the_learner_cannot_hold_back(room_dataset) -> None:  # noqa: F811
+    # A gate that never opens (no window of 10^6 episodes), due at full difficulty by half the frames:
+    # rollouts start at 0, 10, 20 and 30 frames of 40, so the ramp is due at 0.1, 0.5, 1 and 1.
+    gate = {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 10**6, "full_difficulty_by": 0.5}
+    model = small_learner(room_dataset, "paac", curriculum=gate)
+    starts = _RolloutStarts()
+    model.learn(40, callback=starts)
+    assert [tau for tau, _ in starts.seen] == pytest.approx([0.1, 0.5, 1.0, 1.0])
+    (learners_gate,) = model._schedules
+    assert learners_gate.raised_at == [(10, 0.5), (20, 1.0)]
+    # A run of 40 frames due at full difficulty at its end, stopped at 20 and continued: the deadline is
+    # the run's (20 and 30 of 40 frames: 0.5 and 0.7), not the second call's.
+    model = small_learner(room_dataset, "paac", curriculum={**gate, "full_difficulty_by": 1.0})
+    model.learn(40, callback=_StopAt(20))
+    assert model.num_timesteps == 20
+    starts = _RolloutStarts()
+    model.learn(20, reset_num_timesteps=False, callback=starts)
+    assert [tau for tau, _ in starts.seen] == pytest.approx([0.5, 0.7])
+    # Steps that do not divide the range still end at end: 0.1 + 2 x 0.4 = 0.9, then 1.
+    uneven = small_learner(room_dataset, "paac", curriculum={**gate, "step": 0.4})
+    starts = _RolloutStarts()
+    uneven.learn(40, callback=starts)
+    assert [tau for tau, _ in starts.seen] == pytest.approx([0.1, 0.5, 1.0, 1.0])
+    with pytest.raises(ValueError, match=r"full_difficulty_by is a fraction of the run's frames in \(0, 1\]"):
+        SuccessGatedCurriculumCallback(full_difficulty_by=0)

@@ -66,7 +66,8 @@ CHILD = textwrap.dedent("""
     from sb3_aux.aux_a2c import AuxA2C
     folder, env_kwargs = sys.argv[1], json.loads(sys.argv[2])
     model = AuxA2C("NavPolicy", "VisNav-Real-v0", aux_tasks="unreal", n_envs=2, env_kwargs=env_kwargs, seed=0,
-                   device="cpu", n_steps=5, replay_buffer_size=1500, replay_batch_size=2, replay_sequence_length=4)
+                   device="cpu", n_steps=5, replay_buffer_size=1500, replay_batch_size=2, replay_sequence_length=4,
+                   augmentation_start=None)
     # A checkpoint of model and replay (1500 rows of 2 envs: about 40 MB) at every rollout: the
     # process spends most of its time saving.
     checkpoints = CheckpointCallback(save_freq=5, save_path=folder, save_replay_buffer=True)
@@ -115,7 +116,7 @@ RESUMING_CHILD = textwrap.dedent("""
     folder, env_kwargs = sys.argv[1], json.loads(sys.argv[2])
     env = make_vec_env("VisNav-Real-v0", n_envs=2, env_kwargs=env_kwargs, seed=0, monitor_dir=folder)
     model = AuxA2C("NavPolicy", env, aux_tasks="unreal", seed=0, device="cpu", n_steps=5, replay_buffer_size=1500,
-                   replay_batch_size=2, replay_sequence_length=4)
+                   replay_batch_size=2, replay_sequence_length=4, augmentation_start=None)
     print("training", flush=True)
     model.learn(10_000_000, callback=ResumeCheckpointCallback(folder, save_freq=10))  # one at every rollout
 """)

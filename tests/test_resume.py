@@ -30,13 +30,15 @@ LEARNER = dict(n_steps=5, replay_buffer_size=60, replay_batch_size=2, replay_seq
                curriculum={"window": 20, "threshold": 0.15}, augmentation_start=0.5)
 """A small learner with the default recipe's gate (opening within a few hundred frames) and images augmented
 from half the frames on."""
-TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4"]
+TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4",
+                "augmentation_start:None"]  # the room's images as stored (augment=False), which AuxA2C would not override
 
 
 def learner_and_envs(dataset: Path, monitor_dir: Path, resumed: bool = False, learner_options: dict | None = None,
                      **env_kwargs) -> AuxA2C:
     """A small learner whose environments log to ``monitor_dir`` (appending to its files when ``resumed``)."""
-    envs = make_vec_env("VisNav-Real-v0", n_envs=2, seed=3, env_kwargs={**room_env_kwargs(dataset), **env_kwargs},
+    envs = make_vec_env("VisNav-Real-v0", n_envs=2, seed=3,
+                        env_kwargs={**room_env_kwargs(dataset), "augment": True, **env_kwargs},  # LEARNER's schedule
                         monitor_dir=str(monitor_dir),
                         monitor_kwargs={"override_existing": not resumed, "info_keywords": ("is_success",)})
     return AuxA2C("NavPolicy", envs, **{**LEARNER, **(learner_options or {})})
@@ -206,7 +208,7 @@ def test_resume_refuses_what_it_cannot_continue(room_dataset, tmp_path, capsys):
 def test_subprocess_environments_are_refused_before_training(room_dataset, tmp_path):  # noqa: F811
     envs = make_vec_env("VisNav-Real-v0", n_envs=2, env_kwargs=room_env_kwargs(room_dataset), vec_env_cls=SubprocVecEnv,
                         vec_env_kwargs={"start_method": "fork"})  # the children have the ids registered
-    model = AuxA2C("NavPolicy", envs, **LEARNER)
+    model = AuxA2C("NavPolicy", envs, **{**LEARNER, "augmentation_start": None})
     try:
         with pytest.raises(ValueError, match="DummyVecEnv.*resume_checkpoint_frames: 0"):
             model.learn(100, callback=ResumeCheckpointCallback(tmp_path, 50))

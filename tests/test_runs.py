@@ -33,7 +33,8 @@ from sb3_aux.envs.lattice import FORWARD, TERMINATE
 from sb3_aux.zoo import method_config_path
 
 REAL, HOUSE = "VisNav-Real-v0", "VisNav-House-v0"
-TINY = {"n_envs": 2, "n_steps": 5, "replay_buffer_size": 60, "replay_batch_size": 2, "replay_sequence_length": 4}
+TINY = {"n_envs": 2, "n_steps": 5, "replay_buffer_size": 60, "replay_batch_size": 2, "replay_sequence_length": 4,
+        "augmentation_start": None}  # the room shows its images as stored (augment=False)
 FRAMES = 100
 CHECKPOINT_FRAMES = 50
 
@@ -588,6 +589,35 @@ def test_a_checkpoints_only_block_holds_the_runs_and_their_checkpoint_tables_alo
     assert lines[2].startswith("Runs: Ours seeds [1, 2]")
     assert not list((tmp_path / "results").iterdir())  # no figures
     assert not list(made[0].path.glob("evaluation_n1000_*"))  # nor the main evaluation
+
+
+def test_the_recipe_s_runs_are_reported_under_their_own_label(room_runs, tmp_path, monkeypatch):
+    root, _, made = room_runs  # sb3-aux train without --paper: the default recipe
+    assert not made[0].paper
+    reproduce_paper = benchmark_script()
+    results, labelled = tmp_path / "RESULTS.md", tmp_path / "logs"
+    labelled.mkdir()
+    (labelled / "ours").symlink_to(root / "ours")
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--log-root", str(labelled), "--envs", REAL, "--recipe",
+                                     "--methods", "ours", "--seeds", "1", "--frames", str(FRAMES), "--report-only",
+                                     "--checkpoint-eval", "3", "1", "--checkpoints-only", "--section", "recipe",
+                                     "--results", str(results)])
+    reproduce_paper.main()
+    assert "No finished runs yet." in results.read_text()  # the recipe's runs are labelled ours-recipe
+    (labelled / "ours").rename(labelled / "ours-recipe")
+    reproduce_paper.main()
+    assert "Runs: Ours seeds [1]" in results.read_text()
+
+
+@pytest.mark.parametrize("flags", [["--curriculum", "0.1", "1000"], ["--gated-curriculum", "0.1", "0.1", "0.7"],
+                                   ["--fine-tune", "tau0.1", "1000"]])
+def test_the_recipe_refuses_the_flags_of_the_chain_it_replaces(monkeypatch, capsys, flags):
+    reproduce_paper = benchmark_script()
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--recipe", *flags])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert f"--recipe trains the default recipe as one run, whose curriculum is its own: drop {flags[0]}" in \
+        capsys.readouterr().err
 
 
 def test_a_checkpoints_only_block_needs_finished_runs_and_their_checkpoint_readings(monkeypatch, capsys):

@@ -44,7 +44,8 @@ from sb3_aux.zoo import (
 ENV_IDS = ("VisNav-House-v0", "VisNav-Real-v0")
 TABLE1 = {"n_envs": 16, "n_steps": 20, "gamma": 0.99, "learning_rate": 7e-4, "learning_rate_decay_frames": 4e7,
           "ent_coef": 0.001, "vf_coef": 0.5, "max_grad_norm": 0.5, "replay_buffer_size": 2000}
-TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4"]
+TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4",
+                "augmentation_start:None"]  # the room's images as stored (augment=False), which AuxA2C would not override
 
 
 def zoo_env_kwargs(dataset: Path) -> list[str]:
@@ -134,7 +135,8 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     assert main([
         "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "40", "-f", str(logs), "--seed", "1",
         "--eval-freq", "-1", "--log-interval", "1", "-tb", str(tensorboard), "-params", *TINY_LEARNER,
-        "aux_weights:{'depth_prediction': 0.2}", "--env-kwargs", *zoo_env_kwargs(room_dataset),
+        "aux_weights:{'depth_prediction': 0.2}", "augmentation_start:'curriculum'",  # the default recipe as it is,
+        "--env-kwargs", *zoo_env_kwargs(room_dataset), "augment:True",           # on augmenting environments
     ]) == 0
     run = logs / "aux_a2c" / "VisNav-Real-v0_1"  # rl-zoo3's -f layout
     # The training lock stays behind, released (deleting it could race a second trainer); the finished run has
@@ -149,13 +151,13 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     model = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
     assert model.num_timesteps == 40 and model.n_envs == 2
     assert model.aux_task_config == resolve_aux_tasks("ours", {"depth_prediction": 0.2})
-    # The default recipe's schedules ran: the gate held tau at 0.1 (no window of 500 episodes yet), and with
-    # it the images as stored (augmented only once it opens at tau 1).
+    # The default recipe's schedules ran: tau on the deadline's ramp to 1 at half the frames (no window of 500
+    # episodes yet), and the images as stored (augmented only once the gate opens at tau 1).
     (events,) = (tensorboard / "VisNav-Real-v0").glob("AuxA2C_1")
     accumulator = EventAccumulator(str(events))
     accumulator.Reload()
     complexities = [event.value for event in accumulator.Scalars("curriculum/complexity")]
-    assert complexities == [pytest.approx(0.1)] * len(complexities) and complexities
+    assert complexities == pytest.approx([0.1, 0.5, 1.0, 1.0])  # rollouts at 0, 10, 20 and 30 of 40 frames
     assert [event.value for event in accumulator.Scalars("augmentation/on")] == [0.0, 0.0, 0.0, 0.0]
 
     out = tmp_path / "eval" / "ours"

@@ -26,7 +26,7 @@ VisNav-House-v0:
   # The houses' success gate (docs/RESULTS.md sections 15-22): tau from 0.05, up 0.05 at a training
   # SR of 0.3; the rest of the recipe is AuxA2C's defaults (the houses have no augmentation).
   curriculum: {start: 0.05, step: 0.05, threshold: 0.3, window: 500}
-  learning_rate_drops: [[0.6, 0.5]]
+  learning_rate_drops: [[0.75, 0.5]]
 
 VisNav-Real-v0:
   n_timesteps: !!float 1e7
@@ -42,10 +42,11 @@ VisNav-Real-v0:
   max_grad_norm: 0.5
   replay_buffer_size: 2000
   # The default recipe's schedules (AuxA2C's defaults, spelled out): a success gate from tau 0.1, up 0.1
-  # whenever 500 training episodes at the current tau succeed at 0.7 (sections 45-49); the images as
-  # stored until the gate opens at tau 1, augmented after (sections 43-46, 49-54); half the learning
-  # rate for the last 40% (sections 53-54, 61). The reward of a wrong terminate is the environments'
+  # whenever 500 training episodes at the current tau succeed at 0.7 (sections 45-49), and at tau 1 by
+  # half the frames at the latest (docs/AUX_A2C.md's small grid); the images as stored until the gate
+  # opens at tau 1, augmented after (sections 43-46, 49-54); half the learning rate for the last
+  # quarter (sections 53-54, 61). The reward of a wrong terminate is the environments'
   # default, A2C-VN's 0 (sections 1-4).
-  curriculum: {start: 0.1, step: 0.1, threshold: 0.7, window: 500}
+  curriculum: {start: 0.1, step: 0.1, threshold: 0.7, window: 500, full_difficulty_by: 0.5}
   augmentation_start: curriculum
-  learning_rate_drops: [[0.6, 0.5]]
+  learning_rate_drops: [[0.75, 0.5]]

@@ -50,16 +50,19 @@ SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
 
 DEFAULT_N_ENVS = 16
 """Environments built for an environment id (Table 1)."""
-DEFAULT_CURRICULUM: dict[str, Any] = {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500}
+DEFAULT_CURRICULUM: dict[str, Any] = {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "full_difficulty_by": 0.5}
 """The default recipe's curriculum (docs/AUX_A2C.md): tau from 0.1, up 0.1 each time 500 training
-episodes at the current tau succeed at 0.7 or more (RESULTS sections 45-49)."""
+episodes at the current tau succeed at 0.7 or more (RESULTS sections 45-49), and no later than a
+ramp that reaches full difficulty at half the frames (on small grids the gate alone held tau below 1
+for 90% of a run, docs/AUX_A2C.md)."""
 AFTER_CURRICULUM = "curriculum"
 """``augmentation_start`` for images augmented once the curriculum's gate opens at full difficulty."""
 DEFAULT_AUGMENTATION_START = AFTER_CURRICULUM
 """The default recipe shows the images as stored until the learner masters full difficulty on them,
 augmented ones after (RESULTS 43-46 and 50-54)."""
-DEFAULT_LEARNING_RATE_DROPS = ((0.6, 0.5),)
-"""The default recipe halves the learning rate for the last 40% of the frames (RESULTS 53-54, 61)."""
+DEFAULT_LEARNING_RATE_DROPS = ((0.75, 0.5),)
+"""The default recipe halves the learning rate for the last quarter of the frames (RESULTS 53-54, 61:
+the last 1M of 4M)."""
 SCHEDULE_OPTIONS = ("curriculum", "augmentation_start", "learning_rate_drops")
 """The default recipe's schedules: a model saved before they existed trained without them."""
 
@@ -344,10 +347,11 @@ class AuxA2C(A2C):
         the length of the run); None disables it
     :param learning_rate_drops: ``[[progress, factor], ...]``: once that fraction of the ``learn``
         call's frames is trained, the learning rate is further multiplied by ``factor`` (the default
-        ``[[0.6, 0.5]]``: half for the last 40%); None: no drops
+        ``[[0.75, 0.5]]``: half for the last quarter); None: no drops
     :param curriculum: options of the :class:`~sb3_aux.common.callbacks.SuccessGatedCurriculumCallback`
         that every ``learn`` call runs (the default: tau from 0.1, up 0.1 whenever 500 training
-        episodes at the current tau succeed at 0.7); applied to environments with
+        episodes at the current tau succeed at 0.7, and at full difficulty by half the frames at the
+        latest); applied to environments with
         ``set_complexity`` (the sb3-aux envs), others are left at their own difficulty. None: no
         curriculum (e.g. to give a ``CurriculumCallback`` of your own, as the paper's configuration does)
     :param augmentation_start: when the environments start to show augmented images, the images as
@@ -812,13 +816,33 @@ class AuxA2C(A2C):
         assert self.env is not None, "learn() needs an environment"
         schedules: list[BaseCallback] = []
         augments = self.augmentation_start is not None and self.env.has_attr("set_augment")
-        if self.curriculum is not None and self.env.has_attr("set_complexity"):
+        gated = self.curriculum is not None and self.env.has_attr("set_complexity")
+        if fresh and not self._schedules:  # environments as built, not as an earlier call's schedules left them
+            self._refuse_settings_the_schedules_override(gated, augments)
+        if gated:
             gate = next((c for c in self._schedules if isinstance(c, SuccessGatedCurriculumCallback)), None)
             schedules.append(self._curriculum_gate() if gate is None or fresh else gate)
         if augments and self.augmentation_start != AFTER_CURRICULUM:
             schedules.append(AugmentationScheduleCallback(round(self.augmentation_start * budget)))
         self._schedules = schedules
         return schedules
+
+    def _refuse_settings_the_schedules_override(self, gated: bool, augments: bool) -> None:
+        """Environments built at a complexity below 1 or with the images as stored (``augment=False``)
+        ask for what the schedules would change: the gate sets the complexity from its ``start``, and
+        the augmentation schedule turns augmentation on.
+
+        :raises ValueError: they were, and the schedule that would override it is on
+        """
+        assert self.env is not None
+        for option, asked, attribute, kept in (
+                ("curriculum", gated, "complexity", 1.0), ("augmentation_start", augments, "augment", True)):
+            built = self.env.get_attr(attribute) if asked else []
+            if any(value != kept for value in built):
+                raise ValueError(
+                    f"the environments were built with {attribute}={sorted(set(built))}, which AuxA2C's "
+                    f"{option}={getattr(self, option)!r} would override; give {option}=None (YAML: {option}: null) "
+                    f"to train with the environments' {attribute}, or build them with the default {attribute}={kept}")
 
     def _curriculum_gate(self) -> SuccessGatedCurriculumCallback:
         """A new gate of ``curriculum``, with augmentation as its last level where ``augmentation_start``

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Sequence
 from pathlib import Path
@@ -92,6 +93,11 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     :param window: episodes at the current tau that the success rate is taken over (>= 1)
     :param hold_frames: the gate stays shut until this many frames (``model.num_timesteps``) are
         trained: tau is held at ``start`` for a first phase, then rises as the learner succeeds
+    :param full_difficulty_by: a deadline, as a fraction of the run's frames (``total_timesteps`` of
+        its ``learn`` call, counted from the run's start): tau rises at least as fast as a linear
+        ramp from ``start`` at the first frame to ``end`` at that fraction (on the grid of ``step``),
+        whatever the success rate, so that a learner the gate would hold trains on the full task for
+        the rest of the run; None: tau rises only when the gate opens
     :param augment_last: one more level after ``end``: the environments show the images as stored
         (``set_augment(False)``, ``VisNav-Real-v0``) until the gate opens at ``end``, augmented ones
         after (logged as ``augmentation/on``); the learner masters each difficulty on clean images
@@ -106,6 +112,7 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         threshold: float = 0.4,
         window: int = 500,
         hold_frames: int = 0,
+        full_difficulty_by: float | None = None,
         augment_last: bool = False,
         verbose: int = 0,
     ):
@@ -122,11 +129,16 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             check_number("hold_frames", hold_frames, 0)
         except ValueError as error:
             raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from error
+        if full_difficulty_by is not None and not 0.0 < full_difficulty_by <= 1.0:
+            raise ValueError(f"SuccessGatedCurriculumCallback: full_difficulty_by is a fraction of the run's frames in "
+                             f"(0, 1], or None for no deadline; got {full_difficulty_by}")
         self.hold_frames = hold_frames
+        self.full_difficulty_by = full_difficulty_by
+        self._deadline_frames: float | None = None  # full_difficulty_by of this learn call's total frames
         self.augment_last = augment_last
         self.augmenting = False
         """Whether the gate has opened at ``end`` (with ``augment_last``: the images are augmented)."""
-        self.tau = start
+        self.start = self.tau = start
         self.end = end
         self.step = step
         self.threshold = threshold
@@ -143,6 +155,8 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     def _on_training_start(self) -> None:
         if self._counts is None or len(self._counts) != self.training_env.num_envs:  # else restored by load_state_dict
             self._counts = np.zeros(self.training_env.num_envs, dtype=bool)
+        if self.full_difficulty_by is not None:  # SB3's total_timesteps counts from the run's start, also when resumed
+            self._deadline_frames = self.full_difficulty_by * self.locals["total_timesteps"]
 
     def state_dict(self) -> dict[str, Any]:
         """tau, the episodes counted at it, its rises, which environments' episodes count, and whether
@@ -161,9 +175,14 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     def _on_rollout_start(self) -> None:
         gate_open = (self.num_timesteps >= self.hold_frames and len(self.successes) == self.successes.maxlen
                      and np.mean(self.successes) >= self.threshold)
-        if gate_open and self.tau < self.end:
-            # Rounding keeps repeated float steps on the decimal grid: 0.6 + 4 x 0.1 would miss 1.0 by 1e-16.
-            self.tau = min(round(self.tau + self.step, 10), self.end)
+        # Rounding keeps repeated float steps on the decimal grid: 0.6 + 4 x 0.1 would miss 1.0 by 1e-16.
+        raised = min(round(self.tau + self.step, 10), self.end) if gate_open else self.tau
+        if self._deadline_frames is not None:
+            levels = math.ceil((self.end - self.start) / self.step - 1e-9)  # the rises from start to end
+            due = int(levels * min(1.0, self.num_timesteps / self._deadline_frames) + 1e-9)
+            raised = max(raised, min(round(self.start + due * self.step, 10), self.end))
+        if raised > self.tau:
+            self.tau = raised
             self.raised_at.append((self.num_timesteps, self.tau))
             self.successes.clear()
             self._counts[:] = False
