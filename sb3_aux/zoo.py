@@ -30,6 +30,7 @@ import optuna
 import yaml
 import rl_zoo3
 import rl_zoo3.train
+import torch as th
 from rl_zoo3.exp_manager import ExperimentManager
 from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 
@@ -232,7 +233,8 @@ class NavExperimentManager(ExperimentManager):
             self._resumed_callbacks = list(self.callbacks)
             self.callbacks.append(ResumeCheckpointCallback(self.save_path, self.resume_checkpoint_frames,
                                                            callbacks=self._resumed_callbacks,
-                                                           metadata={"argv": self.train_argv, "cwd": os.getcwd()}))
+                                                           metadata={"argv": self.train_argv, "cwd": os.getcwd(),
+                                                                     "torch_threads": th.get_num_threads()}))
         else:
             self._resumed_callbacks = list(self.callbacks)
 

@@ -179,7 +179,9 @@ def run_train(args: argparse.Namespace) -> int:
     import functools
 
     import rl_zoo3.train
+    import torch as th
 
+    from sb3_aux.common import resume
     from sb3_aux.zoo import NavExperimentManager
 
     if args.resume is None:
@@ -188,6 +190,9 @@ def run_train(args: argparse.Namespace) -> int:
     else:
         argv, checkpoint, started_in = resume_argv(args.resume, args.method, args.extra_args, args.paper)
         manager = functools.partial(NavExperimentManager, resume_from=checkpoint)
+        threads = resume.read_marker(checkpoint).get("torch_threads")
+        if threads is not None:  # torch's results on CPU depend on its thread count (a flag in argv sets the same)
+            th.set_num_threads(threads)
     rl_zoo3.train.ExperimentManager = manager  # train() offers no other way to pass it
     try:
         with sigterm_as_keyboard_interrupt(), working_directory(started_in):

@@ -148,8 +148,12 @@ def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_d
     trainer.send_signal(signal.SIGTERM)
     assert trainer.wait(timeout=120) == 0, output.read_text()
     assert (run / "resume" / "200").is_dir()  # a stopped run keeps its checkpoint
+    threads = resume.read_marker(run / "resume" / "200")["torch_threads"]
+    assert threads == th.get_num_threads()  # torch's default, as the straight run's
 
+    th.set_num_threads(1 if threads > 1 else 2)  # CPU results depend on it: the resume trains on with the run's
     assert main(["train", "--resume", str(run)]) == 0
+    assert th.get_num_threads() == threads
     straight_run = tmp_path / "straight" / "aux_a2c" / "VisNav-Real-v0_1"
     straight = AuxA2C.load(straight_run / "VisNav-Real-v0.zip", device="cpu")
     resumed = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
