@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import inspect
 import math
 import multiprocessing
 import re
@@ -48,7 +47,6 @@ import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
-import gymnasium as gym
 import matplotlib
 
 matplotlib.use("Agg")  # files only; no display on a server
@@ -56,7 +54,6 @@ matplotlib.use("Agg")  # files only; no display on a server
 import pandas as pd
 import torch as th
 from filelock import FileLock
-from gymnasium.envs.registration import load_env_creator
 from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
@@ -64,6 +61,7 @@ from sb3_aux.aux_tasks import LEGACY_PREFIX, resolve_aux_tasks
 from sb3_aux.common.files import atomic_copy, atomic_path, atomic_write_text
 from sb3_aux.common.torch_layers import TARGET_POOLING
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
+from sb3_aux.registration import env_keywords
 from sb3_aux.envs.augmentation import AugmentationConfig
 from sb3_aux.envs.nav_env import MIN_RESOLUTION, check_collision_reward, check_wrong_terminate_reward
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS
@@ -348,11 +346,6 @@ def robustness_lines(trained: dict[str, list[runs.Run]], plan: runs.Plan, env_id
             f"{plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "", evaluation_table(results), "",
             "How those episodes end, seeds pooled: shares of the episodes (GD: the final distance to the goal), and "
             "the median steps of a success:", "", outcomes_table(runs.episode_outcomes(results)), ""]
-
-
-def env_keywords(env_id: str) -> set[str]:
-    """The keyword arguments the environment ``env_id`` takes (its registered creator's)."""
-    return set(inspect.signature(load_env_creator(gym.spec(env_id).entry_point)).parameters)
 
 
 def first_reaching(by_frames: dict[int, NavigationMetrics], threshold: float) -> float:

@@ -12,6 +12,7 @@ import cv2
 import numpy as np
 from tqdm.auto import tqdm
 
+from sb3_aux.common.checks import check_number
 from sb3_aux.common.files import atomic_path
 from sb3_aux.envs.dataset_env import coverage_map, prepared_dataset
 from sb3_aux.envs.dataset_format import (
@@ -132,6 +133,8 @@ def import_raw_captures(
     :param frame: which logged pose bins the images: ``"map"`` (localised) or ``"odom"``.
     """
     folder = Path(folder).expanduser()
+    check_number("position_tolerance", position_tolerance, 0)  # NaN would bin no capture, without a word why
+    check_number("angle_tolerance_deg", angle_tolerance_deg, 0)
     check_writable(output, overwrite)
     if frame not in POSE_COLUMNS:
         raise ValueError(f"frame must be one of {sorted(POSE_COLUMNS)}, got {frame!r}.")
@@ -240,6 +243,8 @@ def dataset_info(path: str | os.PathLike, output_dir: str | os.PathLike | None =
     (RGB and depth of each heading for a few cells; the grid from above) into ``output_dir``
     (``None``: no pictures)."""
     path = Path(path).expanduser()
+    if output_dir is not None and Path(output_dir).expanduser().exists() and not Path(output_dir).expanduser().is_dir():
+        raise ValueError(f"the pictures' folder {output_dir} is a file: give a folder (--out-dir), new or existing")
     with open_dataset_file(path) as file:
         groups = resolution_groups(file)
     data = load_dataset(path)

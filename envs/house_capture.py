@@ -19,6 +19,7 @@ from tqdm.auto import tqdm
 from sb3_aux.envs.cache import cache_dir, source_digest
 from sb3_aux.envs.dataset_format import check_writable, write_dataset
 from sb3_aux.envs.lattice import HEADING_YAWS, N_HEADINGS, largest_component
+from sb3_aux.envs.nav_env import check_nonnegative
 
 DEFAULT_HOUSE_SEED = 4
 """The house the bundled default dataset is captured in (an evaluation-split house)."""
@@ -64,6 +65,8 @@ def capture_house(
 
     if images_per_pose < 1:
         raise ValueError(f"images_per_pose must be >= 1, got {images_per_pose}.")
+    check_nonnegative("position_jitter", position_jitter)  # metres; NaN would place every view at NaN
+    check_nonnegative("yaw_jitter_deg", yaw_jitter_deg)
     check_writable(output, overwrite)
     env = HouseNavEnv(house_seed=house_seed, resolution=resolution)
     try:

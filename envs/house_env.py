@@ -11,7 +11,8 @@ from sb3_aux.envs.house_layout import EVALUATION_SEEDS, N_STANDARD_HOUSES, House
 from sb3_aux.envs.house_map import draw_episode, draw_house, house_frame
 from sb3_aux.envs.house_scene import RENDERERS, HouseScene
 from sb3_aux.envs.lattice import HEADING_YAWS, N_HEADINGS, LatticeGraph
-from sb3_aux.envs.nav_env import COLLISION_REWARD, MAX_DEPTH, TURN_REWARD, WRONG_TERMINATE_REWARD, LatticeNavEnv
+from sb3_aux.envs.nav_env import (COLLISION_REWARD, MAX_DEPTH, TURN_REWARD, WRONG_TERMINATE_REWARD, LatticeNavEnv,
+                                   check_nonnegative)
 
 GOAL_VIEW_DISTANCE = 1.0
 """A goal pose faces furniture or a wall decoration at most this far away (m)."""
@@ -93,8 +94,7 @@ class HouseNavEnv(LatticeNavEnv):
             raise ValueError(f"episodes_per_house must be a positive int, got {episodes_per_house!r}.")
         if renderer not in RENDERERS:
             raise ValueError(f"renderer must be one of {RENDERERS}, got {renderer!r}.")
-        if render_cache_mb < 0:
-            raise ValueError(f"render_cache_mb must be >= 0, got {render_cache_mb!r}.")
+        check_nonnegative("render_cache_mb", render_cache_mb)
         self.house_seed = house_seed
         self.house_split = house_split
         self.episodes_per_house = int(episodes_per_house)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import math
+import numbers
 from typing import Any
 
 import cv2
@@ -20,6 +21,9 @@ from sb3_aux.envs.lattice import FORWARD, BACKWARD, N_ACTIONS, TERMINATE, GoalDi
 
 MIN_RESOLUTION = 36
 """Smallest image side the policy's convolutions accept (8x8 stride 4, then 4x4 stride 2)."""
+MAX_RESOLUTION = 512
+"""Largest image side accepted: the policy's fully connected layer grows with its square (63M weights at
+512 px, 260M at 1024), and the observation space alone holds four arrays of that size."""
 MAX_DEPTH = 10.0
 """Depth observations are clipped to this range in metres."""
 SUCCESS_REWARD = 1.0
@@ -30,6 +34,8 @@ COLLISION_REWARD = 0.0
 """Reward of a blocked forward or backward move: none, as in the paper (A2C-VN gave -0.01)."""
 TURN_REWARD = 0.0
 """Reward of a turn: none, as in the paper (A2C-VN's environment counts every turn as a collision: -0.01)."""
+RESET_OPTIONS = ("goal_state", "start_state")
+"""The keys ``reset(options=...)`` takes."""
 RENDER_PANEL = 256
 """Height in pixels of each panel of ``render()``."""
 
@@ -42,7 +48,18 @@ def check_resolution(resolution: int) -> int:
             f"resolution={resolution} is too small: the policy needs images of at least "
             f"{MIN_RESOLUTION}x{MIN_RESOLUTION} pixels (the default is 84)."
         )
+    if resolution > MAX_RESOLUTION:
+        raise ValueError(f"resolution={resolution} is too large: give at most {MAX_RESOLUTION} pixels (the default is "
+                         "84; the policy's fully connected layer grows with the image's area).")
     return int(resolution)
+
+
+def check_nonnegative(name: str, value: float) -> float:
+    """``value`` as a float, or a ValueError naming ``name`` unless it is a finite number >= 0 (here, not
+    in :mod:`sb3_aux.common.checks`: the house modules' imports key the default dataset's cache)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not 0 <= value < math.inf:
+        raise ValueError(f"{name} must be a number >= 0, got {value!r}.")
+    return float(value)
 
 
 def check_penalty(name: str, reward: float, defaults: str) -> float:
@@ -65,9 +82,19 @@ def check_turn_reward(reward: float) -> float:
 
 
 def check_complexity(complexity: float) -> float:
-    if not 0.0 <= float(complexity) <= 1.0:
-        raise ValueError(f"complexity must lie in [0, 1] (1 = no curriculum bound), got {complexity!r}.")
+    if (isinstance(complexity, (bool, np.bool_)) or not isinstance(complexity, numbers.Real)
+            or not 0.0 <= float(complexity) <= 1.0):  # NaN fails the bounds; "1" from a command line is no number
+        raise ValueError(f"complexity must be a number in [0, 1] (1 = no curriculum bound), got {complexity!r}.")
     return float(complexity)
+
+
+def _whole_number(value: Any) -> int | None:
+    """``value`` as an int if it is one (a Python or numpy integer, or a one-element integer array), else None."""
+    if isinstance(value, np.ndarray) and value.size == 1:
+        value = value.item()
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        return None
+    return int(value)
 
 
 def navigation_observation_space(resolution: int) -> spaces.Dict:
@@ -251,6 +278,10 @@ class LatticeNavEnv(gym.Env):
         rng = self.np_random
         # options={"goal_state": g, "start_state": s} fixes an episode (tests, fixed evaluation tasks).
         options = options or {}
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"reset options {unknown} are unknown: this environment takes {list(RESET_OPTIONS)} "
+                             "(state indices fixing an episode's goal and start), or none.")
         self.goal_state = self._state_option(options, "goal_state")
         if self.goal_state is None:
             self.goal_state = int(self.goal_candidates[int(rng.random() * len(self.goal_candidates))])
@@ -269,15 +300,17 @@ class LatticeNavEnv(gym.Env):
     def _state_option(self, options: dict[str, Any], key: str) -> int | None:
         if key not in options:
             return None
-        state = int(options[key])
-        if not 0 <= state < self.graph.n_states:
-            raise ValueError(f"options[{key!r}]={state} is not a state of this world (0..{self.graph.n_states - 1}).")
+        state = _whole_number(options[key])
+        if state is None or not 0 <= state < self.graph.n_states:
+            raise ValueError(f"options[{key!r}]={options[key]!r} is not a state of this world (an integer in "
+                             f"0..{self.graph.n_states - 1}).")
         return state
 
     def step(self, action):
-        action = int(action)
-        if not 0 <= action < N_ACTIONS:
-            raise ValueError(f"action must be an integer in [0, {N_ACTIONS - 1}], got {action}.")
+        given, action = action, _whole_number(action)
+        if action is None or not 0 <= action < N_ACTIONS:  # 2.5 or True would otherwise pass as a move
+            raise ValueError(f"action must be an integer in [0, {N_ACTIONS - 1}] (forward, backward, turn left, turn "
+                             f"right, terminate), got {given!r}.")
         collided = success = terminated = False
         reward = 0.0
         if action == TERMINATE:

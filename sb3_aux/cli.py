@@ -38,7 +38,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.extra_args = extra_args
     try:
         return int(args.handler(args) or 0)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, TypeError, FileNotFoundError) as error:  # bad input: its message, not a traceback
         print(f"sb3-aux {args.command}: error: {error}", file=sys.stderr)
         return 2
 

@@ -101,7 +101,9 @@ def write_results(prefix: str, rows: dict[str, NavigationMetrics], settings: dic
 
 
 def run_evaluate(args: argparse.Namespace) -> int:
-    import sb3_aux  # noqa: F401  (registers the env ids)
+    import torch as th
+
+    from sb3_aux.registration import ENVIRONMENTS, check_env_kwargs
 
     if args.n_episodes < 1:
         raise ValueError(f"-n must be at least 1, got {args.n_episodes}")
@@ -110,8 +112,15 @@ def run_evaluate(args: argparse.Namespace) -> int:
     if args.seed < 0:  # numpy's seeding would refuse it only after the environments are built
         raise ValueError(f"--seed must be at least 0 (episode k resets with seed + k), got {args.seed}")
     env_kwargs = parse_env_kwargs(args.env_kwargs)
-    if args.env not in gym.registry:
-        raise ValueError(f"unknown environment id {args.env!r}; sb3-aux registers VisNav-House-v0 and VisNav-Real-v0")
+    if args.env not in ENVIRONMENTS:  # the metrics read what only these report (info["shortest_path_length"], ...)
+        raise ValueError(f"sb3-aux evaluate measures navigation in {sorted(ENVIRONMENTS)}, not {args.env!r}; for "
+                         "another environment use rl-zoo3's evaluation (sb3-aux enjoy)")
+    if args.device != "auto":
+        try:
+            th.device(args.device)
+        except RuntimeError:
+            raise ValueError(f"--device {args.device!r} is no torch device: give cpu, cuda or auto") from None
+    check_env_kwargs(args.env, env_kwargs)
     model = load_model(args.model, args.algo, args.device, args.env, env_kwargs) if args.model else None  # before a slow env build
     envs = [gym.make(args.env, **env_kwargs) for _ in range(args.n_envs)]
     if model is not None:

@@ -41,7 +41,7 @@ from sb3_aux.common import resume
 from sb3_aux.common.callbacks import DEFAULT_RESUME_CHECKPOINT_FRAMES, ResumeCheckpointCallback
 from sb3_aux.common.checks import check_count
 from sb3_aux.common.files import read_run_yaml
-from sb3_aux.registration import ENVIRONMENTS
+from sb3_aux.registration import ENVIRONMENTS, check_env_kwargs
 
 ALGO_NAME = "aux_a2c"
 """The ``--algo`` name of :class:`~sb3_aux.aux_a2c.AuxA2C` in rl-zoo3."""
@@ -189,6 +189,10 @@ class NavExperimentManager(ExperimentManager):
             check_count(RESUME_CHECKPOINT_KEY, frames, minimum=0)
             self.resume_checkpoint_frames = frames
         preprocessed = super()._preprocess_hyperparams(hyperparams)
+        check_count("n_envs", self.n_envs)  # rl-zoo3 divides by it
+        check_count("n_timesteps", self.n_timesteps)
+        check_env_kwargs(self.env_name.gym_id, self.env_kwargs)
+        check_env_kwargs(self.env_name.gym_id, self.eval_env_kwargs)
         if self.resume_from is not None:
             self.monitor_kwargs = {**self.monitor_kwargs, "override_existing": False}
         if self.algo == ALGO_NAME:

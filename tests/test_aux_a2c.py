@@ -146,7 +146,7 @@ def test_learning_rate_drops_multiply_the_rate_once_their_share_of_the_frames_is
      "learning_rate_drops progress (a fraction of the frames to train) must be a number in [0, 1], got 3000000.0"),
     ({"learning_rate_drops": [0.6]}, "learning_rate_drops: each entry is a [progress, factor] pair"),
     ({"curriculum": {"start": 0.1, "gate": 0.7}}, "curriculum: unknown option(s) ['gate']"),
-    ({"curriculum": {"threshold": 2}}, "SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got 2"),
+    ({"curriculum": {"threshold": 2}}, "SuccessGatedCurriculumCallback: threshold must be a number in [0, 1], got 2"),
     ({"curriculum": 0.1}, "curriculum must be a dict of SuccessGatedCurriculumCallback options"),
     ({"augmentation_start": 1.5}, "augmentation_start ('curriculum', or a fraction of the frames to train) must be a number in [0, 1], got 1.5"),
     ({"curriculum": None, "augmentation_start": "curriculum"},

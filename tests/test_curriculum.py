@@ -110,9 +110,12 @@ def test_success_gate_needs_the_success_flag(room_dataset) -> None:  # noqa: F81
         ({"start": 0.0}, "0 < start <= end <= 1"),
         ({"start": 0.5, "end": 0.4}, "0 < start <= end <= 1"),
         ({"step": 0.0}, "step must be > 0"),
-        ({"step": float("nan")}, "step must be > 0"),
-        ({"threshold": 1.5}, "threshold must lie in"),
-        ({"window": 0}, "window must be >= 1"),
+        ({"step": float("nan")}, "step must be a number >= 0, got nan"),
+        ({"threshold": 1.5}, r"threshold must be a number in \[0, 1\], got 1.5"),
+        ({"threshold": 0.0}, r"threshold must lie in \(0, 1\]"),
+        ({"window": 0}, "window must be a whole number >= 1, got 0"),
+        ({"window": 2.5}, "window must be a whole number >= 1, got 2.5"),
+        ({"start": "0.1"}, "start must be a number in"),
     ],
 )
 def test_success_gate_rejects_bad_settings(kwargs: dict, message: str) -> None:

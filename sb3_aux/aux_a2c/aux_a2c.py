@@ -5,6 +5,8 @@ from __future__ import annotations
 import inspect
 import io
 import json
+import math
+import numbers
 import pathlib
 import warnings
 import zipfile
@@ -18,7 +20,7 @@ from sb3_contrib import RecurrentPPO
 from sb3_contrib.common.recurrent.buffers import RecurrentDictRolloutBuffer
 from sb3_contrib.common.recurrent.type_aliases import RNNStates
 from stable_baselines3 import A2C
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import TensorBoardOutputFormat, configure
 from stable_baselines3.common.policies import BasePolicy
@@ -45,6 +47,7 @@ from sb3_aux.common.callbacks import (
 )
 from sb3_aux.common.files import atomic_path, atomic_write_text
 from sb3_aux.common.replay import ReplaySequences, SequenceReplayBuffer
+from sb3_aux.registration import check_env_kwargs
 
 SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
 
@@ -84,6 +87,9 @@ def _flattened(callback: MaybeCallback) -> list[BaseCallback]:
         return [inner for c in callback.callbacks for inner in _flattened(c)]
     if isinstance(callback, BaseCallback):
         return [callback]
+    if not isinstance(callback, (list, tuple)):
+        raise TypeError(f"callback must be a BaseCallback, a list of them, a function (locals, globals) -> bool "
+                        f"or None, got {callback!r}")
     return [inner for c in callback for inner in _flattened(c)]
 
 
@@ -96,8 +102,28 @@ def _saved_attribute_names(path: str | pathlib.Path | io.BufferedIOBase) -> set[
                 return set(json.loads(archive.read("data")))
         finally:
             path.seek(position)
-    with zipfile.ZipFile(_with_default_suffix(path, ".zip")) as archive:
+    with _model_archive(path) as archive:
         return set(json.loads(archive.read("data")))
+
+
+def _model_archive(path: str | pathlib.Path) -> zipfile.ZipFile:
+    """The saved model at ``path`` (``.zip`` added without a suffix, as SB3 does), opened.
+
+    :raises FileNotFoundError: there is no such file
+    :raises ValueError: it is no model zip (not a zip, or a zip without SB3's ``data``)
+    """
+    file = _with_default_suffix(path, ".zip")
+    if not file.is_file():
+        raise FileNotFoundError(f"no model file {file}: give the .zip that AuxA2C.save or sb3-aux train wrote "
+                                "(rl-zoo3 saves logs/aux_a2c/<env>_<id>/<env>.zip)")
+    if not zipfile.is_zipfile(file):
+        raise ValueError(f"{file} is no model zip (not a zip file): give the .zip that AuxA2C.save or sb3-aux train wrote")
+    archive = zipfile.ZipFile(file)
+    if "data" not in archive.namelist():
+        archive.close()
+        raise ValueError(f"{file} is a zip but no saved SB3 model (it has no 'data' entry): give the .zip that "
+                         "AuxA2C.save or sb3-aux train wrote")
+    return archive
 
 
 def paper_training_frames(env: VecEnv) -> int:
@@ -203,12 +229,45 @@ def _check_learner_numbers(gamma: float, ent_coef: float, vf_coef: float, max_gr
     check_number("gamma", gamma, 0, 1)
     check_number("ent_coef", ent_coef, 0)
     check_number("vf_coef", vf_coef, 0)
-    if not callable(learning_rate):
-        check_number("learning_rate", learning_rate, 0)
-    for name, value in (("max_grad_norm", max_grad_norm), ("rms_prop_eps", rms_prop_eps)):
+    # A zero learning rate or clip leaves the weights as they are; a zero eps divides by zero at the first step.
+    positive = {"max_grad_norm": max_grad_norm, "rms_prop_eps": rms_prop_eps,
+                **({} if callable(learning_rate) else {"learning_rate": learning_rate})}
+    for name, value in positive.items():
         check_number(name, value, 0)
-        if value == 0:  # a zero clip scales every gradient to nothing; a zero eps divides by zero at the first step
+        if value == 0:
             raise ValueError(f"{name} must be > 0, got {value!r}")
+
+
+def _check_setup(policy: str | type[NavPolicy], policy_kwargs: dict[str, Any] | None, stats_window_size: int,
+                 verbose: int, seed: int | None, device: th.device | str) -> None:
+    """Refuse SB3's own options where SB3 fails later without naming them (an unknown policy name,
+    ``verbose="loud"``, a negative seed, ``device="tpu"``) or keeps no statistics (a window of 0).
+
+    :raises ValueError: naming the option, the value and what to give instead
+    """
+    if isinstance(policy, str) and policy not in AuxA2C.policy_aliases:
+        raise ValueError(f"AuxA2C trains {sorted(AuxA2C.policy_aliases)} (its image + goal recurrent policy), or a "
+                         f"subclass of it given as a class; got policy={policy!r}")
+    if isinstance(policy, type) and not issubclass(policy, NavPolicy):
+        raise ValueError(f"policy={policy.__name__} is no NavPolicy: AuxA2C's tasks read NavPolicy's features, so "
+                         "it trains 'NavPolicy' or a subclass of it (a model another algorithm saved loads with that "
+                         "algorithm's load)")
+    check_count("stats_window_size", stats_window_size)
+    if policy_kwargs is not None and not isinstance(policy_kwargs, dict):
+        raise ValueError(f"policy_kwargs must be a dict of NavPolicy options (e.g. {{'lstm_hidden_size': 256}}) or "
+                         f"None, got {policy_kwargs!r}")
+    if isinstance(verbose, bool) or verbose not in (0, 1, 2):
+        raise ValueError(f"verbose must be 0 (silent), 1 (info) or 2 (debug), got {verbose!r}")
+    if seed is not None:
+        check_count("seed", seed, minimum=0)
+    if isinstance(device, str) and device != "auto":
+        try:
+            th.device(device)
+        except RuntimeError as error:
+            raise ValueError(f"device={device!r} is no torch device: give 'auto', 'cpu' or 'cuda' ({error})") from None
+        if th.device(device).type == "cuda" and not th.cuda.is_available():
+            warnings.warn(f"device={device!r} asks for CUDA, which this machine lacks: training on the CPU (SB3's "
+                          "fallback); give device='auto' to use CUDA where there is one, quietly", stacklevel=3)
 
 
 def _checked_learning_rate_drops(drops: Sequence[Sequence[float]] | None) -> list[list[float]] | None:
@@ -296,7 +355,8 @@ def _check_options(
             f"sequence, more than the replay_buffer_size={replay_buffer_size} rows kept per environment; give a "
             f"replay_buffer_size > {replay_sequence_length} or a shorter replay_sequence_length"
         )
-    if learning_rate_decay_frames is not None and not learning_rate_decay_frames > 0:
+    if learning_rate_decay_frames is not None and (isinstance(learning_rate_decay_frames, bool) or not isinstance(
+            learning_rate_decay_frames, numbers.Real) or not 0 < learning_rate_decay_frames < math.inf):
         raise ValueError(
             f"learning_rate_decay_frames must be > 0 frames, or None for no decay, got {learning_rate_decay_frames!r}"
         )
@@ -430,13 +490,19 @@ class AuxA2C(A2C):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
+        _check_setup(policy, policy_kwargs, stats_window_size, verbose, seed, device)
         _check_learner_numbers(gamma, ent_coef, vf_coef, max_grad_norm, rms_prop_eps, learning_rate)
         _check_options(n_steps, learning_rate_decay_frames, replay_buffer_size, replay_batch_size,
                        replay_sequence_length, replay_depth_pooling, learning_starts, replay_batching,
                        gradient_share_interval)
+        drops = _checked_learning_rate_drops(learning_rate_drops)
+        curriculum = _checked_curriculum(curriculum)
+        augmentation_start = _checked_augmentation_start(augmentation_start, curriculum)
+        aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights, aux_options)
         if isinstance(env, str):
             n_envs = DEFAULT_N_ENVS if n_envs is None else n_envs
             check_count("n_envs", n_envs)
+            check_env_kwargs(env, env_kwargs)
             env = make_vec_env(env, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_env_cls)
         else:
             unused = [name for name, value in (("n_envs", n_envs), ("env_kwargs", env_kwargs), ("vec_env_cls", vec_env_cls))
@@ -467,11 +533,11 @@ class AuxA2C(A2C):
             _init_setup_model=False,
         )
         self.learning_rate_decay_frames = learning_rate_decay_frames
-        self.learning_rate_drops = _checked_learning_rate_drops(learning_rate_drops)
-        self.curriculum = _checked_curriculum(curriculum)
-        self.augmentation_start = _checked_augmentation_start(augmentation_start, self.curriculum)
+        self.learning_rate_drops = drops
+        self.curriculum = curriculum
+        self.augmentation_start = augmentation_start
         self._schedules: list[BaseCallback] = []  # this run's, built by learn() (not saved: a checkpoint holds their state)
-        self.aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights, aux_options)
+        self.aux_task_config = aux_task_config
         self.replay_buffer_size = replay_buffer_size
         self.replay_batch_size = replay_batch_size
         self.replay_batching = replay_batching
@@ -494,8 +560,6 @@ class AuxA2C(A2C):
         self.policy = self.policy_class(  # type: ignore[assignment]
             self.observation_space, self.action_space, self.lr_schedule, use_sde=self.use_sde, **self.policy_kwargs
         ).to(self.device)
-        if not isinstance(self.policy, NavPolicy):
-            raise TypeError(f"AuxA2C needs a NavPolicy, got {type(self.policy).__name__}")
         self._last_lstm_states = RNNStates(self.policy.zero_lstm_states(self.n_envs), self.policy.zero_lstm_states(self.n_envs))
         lstm = self.policy.lstm_actor
         self.rollout_buffer = RecurrentDictRolloutBuffer(
@@ -780,6 +844,8 @@ class AuxA2C(A2C):
         :param reset_num_timesteps: SB3's; None: False right after :meth:`load_checkpoint` (the run
             goes on: its frame count, schedules, episode statistics and TensorBoard steps), else True
         """
+        if callable(callback) and not isinstance(callback, BaseCallback):  # SB3's wrapping of a bare function
+            callback = ConvertCallback(callback)
         continues_run, self._continues_run = self._continues_run, False
         if reset_num_timesteps is None:
             reset_num_timesteps = not continues_run
@@ -788,6 +854,9 @@ class AuxA2C(A2C):
         elif total_timesteps is None:
             assert self.env is not None, "learn() needs an environment"
             total_timesteps = paper_training_frames(self.env)
+        check_count("total_timesteps", total_timesteps)  # SB3 trains nothing for 0 or -5 and stops at 2.5 after 20 frames
+        if log_interval is not None:
+            check_count("log_interval", log_interval)  # SB3 divides by it
         budget = total_timesteps + (0 if reset_num_timesteps else self.num_timesteps)
         schedules = self._schedule_callbacks(callback, budget, fresh=reset_num_timesteps)
         return super().learn(
@@ -881,6 +950,9 @@ class AuxA2C(A2C):
             new episodes (a fresh or reset environment); False: the environments continue the
             stored episodes (same running environments)
         """
+        if not isinstance(path, io.BufferedIOBase) and not _with_default_suffix(path, ".pkl").is_file():
+            raise FileNotFoundError(f"no replay file {_with_default_suffix(path, '.pkl')}: give the .pkl that "
+                                    "save_replay_buffer wrote (rl-zoo3's --save-replay-buffer: replay_buffer.pkl)")
         replay = load_from_pkl(path, self.verbose)
         if not isinstance(replay, SequenceReplayBuffer):
             raise TypeError(f"{path} holds a {type(replay).__name__}, not a SequenceReplayBuffer")
@@ -913,7 +985,13 @@ class AuxA2C(A2C):
         requested_weights = kwargs.pop("aux_weights", None)
         requested_options = kwargs.pop("aux_options", None)
         saved_names = _saved_attribute_names(path)
-        model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        try:
+            model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        except ValueError as error:
+            if "spaces do not match" not in str(error):  # SB3's check_for_correct_spaces, which names no fix
+                raise
+            raise ValueError(f"{path} was trained on other observations than env gives: build the environment at the "
+                             f"model's resolution, the image side of the first space below. SB3: {error}") from error
         for option in SCHEDULE_OPTIONS:  # saved before the default recipe: it trained without its schedules
             if option not in saved_names and option not in kwargs:
                 setattr(model, option, None)
@@ -1039,7 +1117,7 @@ class AuxA2C(A2C):
         :param action_space: the environments' (``Discrete(5)``)
         :raises ValueError: the policy's options need unpickling, or the tensors do not fit the spaces
         """
-        with zipfile.ZipFile(path) as archive:
+        with _model_archive(path) as archive:
             data = json.loads(archive.read("data"))
             tensors = {name: th.load(io.BytesIO(archive.read(f"{name}.pth")), map_location="cpu", weights_only=True)
                        for name in ("policy", "aux_tasks")}

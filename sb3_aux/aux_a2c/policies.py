@@ -280,6 +280,8 @@ class NavPolicy(RecurrentActorCriticPolicy):
         n_lstm_layers: int = 1,
         lstm_kwargs: dict[str, Any] | None = None,
     ):
+        check_count("lstm_hidden_size", lstm_hidden_size)
+        check_count("n_lstm_layers", n_lstm_layers)
         super().__init__(
             observation_space,
             action_space,
@@ -300,6 +302,24 @@ class NavPolicy(RecurrentActorCriticPolicy):
             enable_critic_lstm=False,
             lstm_kwargs=lstm_kwargs,
         )
+
+    def obs_to_tensor(self, observation: Any) -> tuple[Any, bool]:
+        """SB3's, after checking that ``observation`` is this policy's: a dict of its keys, each of its
+        shape or of (N, *shape) for N environments (SB3's own check names neither a missing key nor a wrong one).
+
+        :raises ValueError: naming what differs and what the policy takes
+        """
+        expected = {key: space.shape for key, space in self.observation_space.spaces.items()}
+        if not isinstance(observation, dict) or set(observation) != set(expected):
+            given = sorted(observation) if isinstance(observation, dict) else type(observation).__name__
+            raise ValueError(f"the policy takes an environment's observation: a dict with the keys {sorted(expected)}, "
+                             f"got {given}")
+        for key, shape in expected.items():
+            given_shape = np.shape(observation[key])
+            if given_shape[len(given_shape) - len(shape):] != shape or len(given_shape) > len(shape) + 1:
+                raise ValueError(f"observation[{key!r}] has shape {given_shape}; the policy takes {shape} or (N, *{shape}) "
+                                 "for N environments (the environment's resolution must be the model's)")
+        return super().obs_to_tensor(observation)
 
     @property
     def feature_shapes(self) -> NavFeatureShapes:

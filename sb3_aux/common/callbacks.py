@@ -117,18 +117,21 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         verbose: int = 0,
     ):
         super().__init__(verbose)
+        try:  # types, NaN and ranges first: a string or NaN would pass or break the comparisons below
+            for name, value in (("start", start), ("end", end), ("step", step), ("threshold", threshold)):
+                check_number(name, value, 0, 1 if name != "step" else None)
+            check_count("window", window)
+            check_number("hold_frames", hold_frames, 0)
+            if full_difficulty_by is not None:
+                check_number("full_difficulty_by", full_difficulty_by, 0, 1)
+        except ValueError as error:
+            raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from None
         if not 0.0 < start <= end <= 1.0:
             raise ValueError(f"SuccessGatedCurriculumCallback needs 0 < start <= end <= 1, got start={start}, end={end}")
         if not step > 0.0:  # so NaN is refused too
             raise ValueError(f"SuccessGatedCurriculumCallback: step must be > 0, got {step}")
         if not 0.0 < threshold <= 1.0:
             raise ValueError(f"SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got {threshold}")
-        if window < 1:
-            raise ValueError(f"SuccessGatedCurriculumCallback: window must be >= 1 episode, got {window}")
-        try:
-            check_number("hold_frames", hold_frames, 0)
-        except ValueError as error:
-            raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from error
         if full_difficulty_by is not None and not 0.0 < full_difficulty_by <= 1.0:
             raise ValueError(f"SuccessGatedCurriculumCallback: full_difficulty_by is a fraction of the run's frames in "
                              f"(0, 1], or None for no deadline; got {full_difficulty_by}")

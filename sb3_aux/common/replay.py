@@ -80,7 +80,8 @@ class SequenceReplayBuffer:
                 factor = self.pooled_keys[key]
                 channels, height, width = space.shape
                 if height % factor or width % factor:
-                    raise ValueError(f"replay: {key!r} of size {height}x{width} is not divisible by its pooling {factor}")
+                    raise ValueError(f"replay: {key!r} of size {height}x{width} is not divisible by its pooling {factor}: give "
+                                     "a replay_depth_pooling that divides the image side (1 keeps full size)")
                 layout[key] = ((channels, height // factor, width // factor), np.float16)
             elif is_image_space(space, check_channels=False):
                 layout[key] = (space.shape, np.uint8)
