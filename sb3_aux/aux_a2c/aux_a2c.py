@@ -200,6 +200,16 @@ class EnvStepRecorder(VecEnvWrapper):
 
     def step_wait(self) -> VecEnvStepReturn:
         observations, rewards, dones, infos = self.venv.step_wait()
+        self.check_finite(observations, rewards)
+        self.rewards[self._step] = rewards
+        self._step += 1
+        return observations, rewards, dones, infos
+
+    def check_finite(self, observations: VecEnvObs, rewards: np.ndarray) -> None:
+        """Raise at the first non-finite reward (n_envs,) or float observation (n_envs, ...) of this step.
+
+        :raises ValueError: naming the environment, the value, the step and the frame
+        """
         values = {"reward": np.asarray(rewards, dtype=np.float64)}
         if isinstance(observations, dict):
             values.update({f"observation {key!r}": np.asarray(array) for key, array in observations.items()
@@ -215,9 +225,6 @@ class EnvStepRecorder(VecEnvWrapper):
                     "finite. Check the environment and its wrappers (a reward-shaping wrapper, a dataset with NaN "
                     "depths). Training stopped before the value reached the policy, the replay or the weights."
                 )
-        self.rewards[self._step] = rewards
-        self._step += 1
-        return observations, rewards, dones, infos
 
 
 def _check_learner_numbers(gamma: float, ent_coef: float, vf_coef: float, max_grad_norm: float, rms_prop_eps: float,
