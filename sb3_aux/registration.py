@@ -41,6 +41,9 @@ def check_env_kwargs(env_id: str, env_kwargs: Mapping[str, Any] | None) -> None:
                      if name != "id" and parameter.kind is not inspect.Parameter.VAR_KEYWORD}
     accepted = sorted(env_keywords(env_id) | make_keywords)  # gym.make takes its own (max_episode_steps, ...)
     unknown = sorted(set(env_kwargs) - set(accepted))
+    render_mode = env_kwargs.get("render_mode")
+    if render_mode is not None and not isinstance(render_mode, str):  # gym.make would fail on it with an AttributeError
+        raise ValueError(f"render_mode must be None or 'rgb_array' (gymnasium's 'human' needs pygame), got {render_mode!r}")
     if unknown:
         hints = "".join(f" ({key}: did you mean {match[0]}?)" for key in unknown
                         for match in [difflib.get_close_matches(key, accepted, n=1)] if match)

@@ -146,6 +146,7 @@ LEARNER_OPTIONS = [
     ("policy_kwargs", "x", r"policy_kwargs must be a dict of NavPolicy options \(e.g. \{'lstm_hidden_size': 256\}\) or None"),
     ("env_kwargs", {**never_built(), "resolutoin": 48}, "VisNav-Real-v0 takes no keyword 'resolutoin' .*did you mean resolution"),
     ("env_kwargs", {"bogus": 1}, "VisNav-Real-v0 takes no keyword 'bogus'; it takes augment, augmentation"),
+    ("env_kwargs", {**never_built(), "render_mode": 3}, r"render_mode must be None or 'rgb_array' \(gymnasium's 'human' needs pygame\), got 3"),
 ]
 
 
@@ -468,6 +469,7 @@ def command_lines(dataset: Path, folder: Path) -> list[tuple[list[str], str]]:
         ([*train, "-params", "n_envs:0"], "n_envs must be a whole number >= 1, got 0"),
         ([*train, "-params", "n_envs:2.5"], "n_envs must be a whole number >= 1, got 2.5"),
         ([*train, "--env-kwargs", "bogus:1"], "VisNav-Real-v0 takes no keyword 'bogus'; it takes augment"),
+        ([*train, "--env-kwargs", "render_mode:3"], "render_mode must be None or 'rgb_array'"),
         ([*train, "--env-kwargs", "resolution:'84'"], r"resolution must be an int \(image side in pixels\), got '84'"),
         ([*train, "--env-kwargs", f"dataset_path:'{folder / 'none.hdf5'}'"], "none.hdf5' does not exist; pass the path of a compiled"),
         ([*train, "--conf-file", str(folder / "none.yml")], "No such file or directory: .*none.yml"),
@@ -500,7 +502,7 @@ def command_lines(dataset: Path, folder: Path) -> list[tuple[list[str], str]]:
     ]
 
 
-N_COMMAND_LINES = 37
+N_COMMAND_LINES = 38
 
 
 @pytest.mark.parametrize("index", range(N_COMMAND_LINES))
