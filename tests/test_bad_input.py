@@ -243,9 +243,15 @@ def learner(room_dataset) -> AuxA2C:  # noqa: F811
 @pytest.mark.parametrize(("kwargs", "error", "message"), LEARN_CALLS, ids=[repr(kwargs) for kwargs, _, _ in LEARN_CALLS])
 def test_a_learn_call_that_would_train_nothing_or_crash_is_refused_before_a_step(learner, kwargs: dict, error: type,
                                                                                   message: str) -> None:
+    frames = learner.num_timesteps
     with pytest.raises(error, match=message):
         learner.learn(**kwargs)
-    assert learner.num_timesteps == 0
+    assert learner.num_timesteps == frames
+
+
+def test_a_whole_budget_may_be_a_float_as_in_sb3(learner) -> None:
+    learner.learn(2e1)
+    assert learner.num_timesteps == 20
 
 
 def test_a_callback_may_be_a_function_as_in_sb3(learner) -> None:

@@ -861,6 +861,8 @@ class AuxA2C(A2C):
         elif total_timesteps is None:
             assert self.env is not None, "learn() needs an environment"
             total_timesteps = paper_training_frames(self.env)
+        if isinstance(total_timesteps, float) and total_timesteps.is_integer():  # learn(1e6), as SB3 users write it
+            total_timesteps = int(total_timesteps)
         check_count("total_timesteps", total_timesteps)  # SB3 trains nothing for 0 or -5 and stops at 2.5 after 20 frames
         if log_interval is not None:
             check_count("log_interval", log_interval)  # SB3 divides by it
