@@ -269,10 +269,10 @@ def _check_setup(policy: str | type[NavPolicy], policy_kwargs: dict[str, Any] | 
         check_count("seed", seed, minimum=0)
     if isinstance(device, str) and device != "auto":
         try:
-            th.device(device)
+            requested = th.device(device)
         except RuntimeError as error:
             raise ValueError(f"device={device!r} is no torch device: give 'auto', 'cpu' or 'cuda' ({error})") from None
-        if th.device(device).type == "cuda" and not th.cuda.is_available():
+        if requested.type == "cuda" and not th.cuda.is_available():
             warnings.warn(f"device={device!r} asks for CUDA, which this machine lacks: training on the CPU (SB3's "
                           "fallback); give device='auto' to use CUDA where there is one, quietly", stacklevel=3)
 

@@ -126,13 +126,14 @@ class SuccessGatedCurriculumCallback(BaseCallback):
                 check_number("full_difficulty_by", full_difficulty_by, 0, 1)
         except ValueError as error:
             raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from None
+        # Past the ranges checked above: what 0 (or start above end) cannot be.
         if not 0.0 < start <= end <= 1.0:
             raise ValueError(f"SuccessGatedCurriculumCallback needs 0 < start <= end <= 1, got start={start}, end={end}")
-        if not step > 0.0:  # so NaN is refused too
+        if step == 0.0:
             raise ValueError(f"SuccessGatedCurriculumCallback: step must be > 0, got {step}")
-        if not 0.0 < threshold <= 1.0:
+        if threshold == 0.0:
             raise ValueError(f"SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got {threshold}")
-        if full_difficulty_by is not None and not 0.0 < full_difficulty_by <= 1.0:
+        if full_difficulty_by == 0.0:
             raise ValueError(f"SuccessGatedCurriculumCallback: full_difficulty_by is a fraction of the run's frames in "
                              f"(0, 1], or None for no deadline; got {full_difficulty_by}")
         self.hold_frames = hold_frames
