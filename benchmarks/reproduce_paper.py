@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import io
 import math
 import multiprocessing
 import re
@@ -54,11 +55,12 @@ matplotlib.use("Agg")  # files only; no display on a server
 import pandas as pd
 import torch as th
 from filelock import FileLock
+from PIL import Image
 from rl_zoo3.utils import StoreDict
 
 from sb3_aux import runs
 from sb3_aux.aux_tasks import LEGACY_PREFIX, resolve_aux_tasks
-from sb3_aux.common.files import atomic_copy, atomic_path, atomic_write_text
+from sb3_aux.common.files import atomic_path, atomic_write_text
 from sb3_aux.common.torch_layers import TARGET_POOLING
 from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
 from sb3_aux.registration import env_keywords
@@ -103,6 +105,16 @@ def markdown_table(table: pd.DataFrame, digits: int = 3, column_digits: Mapping[
     return "\n".join(lines)
 
 
+def save_png(figure: matplotlib.figure.Figure, path: Path) -> None:
+    """``figure`` as a PNG at 100 dpi in a palette of 256 colours, atomically: a third of the bytes of
+    matplotlib's RGBA for these line plots, and the same look (Pillow's quantizer is deterministic,
+    so a figure regenerated from the same records has the same bytes)."""
+    drawn = io.BytesIO()
+    figure.savefig(drawn, dpi=100, format="png")
+    with atomic_path(path) as temporary:
+        Image.open(drawn).convert("RGB").quantize(256).save(temporary, format="png", optimize=True)
+
+
 def outcomes_table(outcomes: pd.DataFrame) -> str:
     """:func:`runs.episode_outcomes` or :func:`runs.late_training_outcomes` in markdown; a median of
     whole steps is whole or a half, so one decimal."""
@@ -140,8 +152,9 @@ def cached_evaluation(run: runs.Run, n_episodes: int, seed: int, env_kwargs: dic
     path = evaluation_path(run, n_episodes, seed, env_kwargs, n_envs, checkpoint)
     # A checkpoint reader (--read-checkpoints-alongside) may be evaluating the same one: wait for its file.
     with FileLock(path.with_name(path.name + ".lock")):
-        if path.is_file():
-            return read_episodes(path)
+        stored = runs.stored_table(path)
+        if stored is not None:
+            return read_episodes(stored)
         metrics = runs.evaluate_run(run, n_episodes, seed, env_kwargs, n_envs=n_envs, checkpoint=checkpoint)
         write_episodes(path, metrics)
     return metrics
@@ -161,7 +174,8 @@ def checkpoint_evaluations(run: runs.Run, n_episodes: int, seed: int, env_kwargs
     those, not the files), and the final model at its frames. The final model stands for a
     checkpoint saved at its last frame, which had not learned from the last rollout yet."""
     pattern = f"{CHECKPOINT_EVALUATION_PREFIX}*_{evaluation_name(n_episodes, seed, env_kwargs, n_envs)}"
-    cached = {int(path.name.split("_", 1)[0][len(CHECKPOINT_EVALUATION_PREFIX):]) for path in run.path.glob(pattern)}
+    cached = {int(path.name.split("_", 1)[0][len(CHECKPOINT_EVALUATION_PREFIX):])
+              for path in [*run.path.glob(pattern), *run.path.glob(f"{pattern}.gz")]}
     checkpoints = sorted((cached | set(run.checkpoints)) - {run.trained_frames})
     return {**{frames: cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs, checkpoint=frames)
                for frames in checkpoints},
@@ -203,7 +217,7 @@ def read_checkpoints(log_root: Path, jobs: Sequence[tuple[runs.RunSpec, dict]], 
             continue
         unread = [(frames, run, env_kwargs) for run, (_, env_kwargs) in zip(made, jobs) if run is not None
                   for frames in saved_checkpoints(run)
-                  if not evaluation_path(run, n_episodes, seed, env_kwargs, n_envs, frames).is_file()]
+                  if runs.stored_table(evaluation_path(run, n_episodes, seed, env_kwargs, n_envs, frames)) is None]
         if unread:
             frames, run, env_kwargs = max(unread, key=lambda job: job[0])
             cached_evaluation(run, n_episodes, seed, env_kwargs, n_envs, checkpoint=frames)
@@ -234,7 +248,8 @@ def archive(by_method: dict[str, list[runs.Run]], plan: runs.Plan, env_id: str, 
     name = evaluation_name(plan.eval_episodes, plan.eval_seed, reference_env_kwargs(env_id, plan), plan.eval_envs)
     for source, copy in zip(reference_paths(plan.log_root, env_id, name).values(),
                             reference_paths(destination, env_id, name).values()):
-        atomic_copy(source, copy)
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        runs.compress_csv(source, copy.parent)
 
 
 def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, env_kwargs: dict,
@@ -250,8 +265,9 @@ def cached_references(log_root: Path, env_id: str, n_episodes: int, seed: int, e
     # Two reports started together (one per method, say) would otherwise both replay the
     # references; the second waits here and reads the first one's files.
     with FileLock(folder / f"{name}.lock"):
-        if all(path.is_file() for path in paths.values()):
-            return {title: read_episodes(path) for title, path in paths.items()}
+        stored = {title: runs.stored_table(path) for title, path in paths.items()}
+        if all(path is not None for path in stored.values()):
+            return {title: read_episodes(path) for title, path in stored.items()}
         references = runs.evaluate_references(env_id, n_episodes, seed, env_kwargs, n_envs)
         for title, path in paths.items():
             write_episodes(path, references[title])
@@ -286,8 +302,7 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
         chosen = {runs.METHOD_TITLES[m]: runs.aggregate_runs(trained[m], plan.window) for m in methods}
         figure = runs.plot_learning_curves(chosen, title=f"{env_id}, {section}: {name} (mean and min-max over seeds)")
         path = figures / f"{section}-{env_id}-{name}.png"
-        with atomic_path(path) as temporary:
-            figure.savefig(temporary, dpi=100, format="png")
+        save_png(figure, path)
         lines += [f"![{env_id} {name}]({path.relative_to(docs).as_posix()})", ""]
 
     evaluation_kwargs = EVALUATION_ENV_KWARGS[env_id]

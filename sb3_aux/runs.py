@@ -11,7 +11,8 @@ Layout (rl-zoo3's ``-f`` layout, one ``-f`` folder per *label*)::
                                                   archive's copy: <i>.monitor.csv.gz)
         <env>/args.yml, config.yml, command.txt   rl-zoo3: flags (seed, -n, -i, ...), hyperparameters
         train.log                                 the command and its output (runs made by train_run)
-        evaluation_*.csv                          cached evaluations (benchmarks/reproduce_paper.py)
+        evaluation_*.csv                          cached evaluations (benchmarks/reproduce_paper.py; an
+                                                  archive's copy: evaluation_*.csv.gz)
         model.json                                an archived run's stand-in for <env>.zip (archive_run)
         rl_model_<frames>_steps.zip               checkpoints (rl-zoo3's --save-freq, SB3's CheckpointCallback)
         resume/<frames>/                          the latest resume checkpoint of an unfinished run
@@ -242,23 +243,36 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
     elif destination.exists():
         destination = folder / f"{run.env_id}_{max(copy.run_id for copy in archived.values()) + 1}"
     # Lock files: cached evaluations being written right now, the training lock; .zip: the model, replaced by its record, and the
-    # checkpoints, whose cached evaluations are kept; plain monitor files: kept gzip-compressed below; resume/: a
-    # resume checkpoint left by a finished run is a GB of replay.
-    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock", "*.monitor.csv", resume.RESUME_FOLDER)
+    # checkpoints, whose cached evaluations are kept; CSV files (monitors, cached evaluations): kept gzip-compressed
+    # below; resume/: a resume checkpoint left by a finished run is a GB of replay.
+    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock", "*.csv", resume.RESUME_FOLDER)
     shutil.copytree(run.path, destination, ignore=ignored, dirs_exist_ok=True, copy_function=atomic_copy)
-    for monitor in run.path.glob("*.monitor.csv"):
-        compress_monitor_file(monitor, destination / f"{monitor.name}.gz")
-        (destination / monitor.name).unlink(missing_ok=True)  # an earlier, uncompressed copy
+    for table in run.path.glob("*.csv"):
+        compress_csv(table, destination)
     atomic_write_text(destination / MODEL_RECORD, json.dumps(record, indent=2) + "\n")
     return Run.load(destination)
 
 
-def compress_monitor_file(source: Path, destination: Path) -> None:
-    """gzip a monitor file (a fifth of its size) atomically; no name or time in the gzip header, so
-    archiving the same file again gives the same bytes."""
+def compress_csv(source: Path, folder: Path) -> Path:
+    """gzip a CSV file (monitor files and cached evaluations shrink to a fifth) to ``folder/<name>.gz``
+    atomically, and remove an earlier uncompressed copy there. No name or time goes in the gzip
+    header, so archiving the same file again gives the same bytes; pandas reads either form.
+
+    :return: the compressed copy
+    """
+    destination = folder / f"{source.name}.gz"
     with atomic_path(destination) as temporary, temporary.open("wb") as raw, \
             gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as compressed:
         compressed.write(source.read_bytes())
+    if (folder / source.name).resolve() != source.resolve():
+        (folder / source.name).unlink(missing_ok=True)
+    return destination
+
+
+def stored_table(path: Path) -> Path | None:
+    """``path`` (a CSV file a run writes), or its archived copy ``<name>.gz`` (:func:`compress_csv`);
+    None where neither is there."""
+    return next((candidate for candidate in (path, path.with_name(f"{path.name}.gz")) if candidate.is_file()), None)
 
 
 def monitor_files(path: Path) -> list[Path]:

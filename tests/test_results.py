@@ -84,3 +84,10 @@ def test_records_that_do_not_exist_are_named(tmp_path):
     done = subprocess.run([sys.executable, str(SCRIPT), "--from-records", "--sections", "house", "housegate",
                            "--results", str(tmp_path / "RESULTS.md")], capture_output=True, text=True)
     assert done.returncode == 2 and "no records of house: their runs are gone" in done.stderr
+
+
+def test_the_archived_records_keep_their_tables_compressed():
+    """Monitor files and cached evaluations are archived gzip-compressed (a fifth of their size): a
+    plain CSV under docs/results/runs is a copy made by hand, or by a report that evaluated anew."""
+    plain = sorted(str(path.relative_to(ROOT)) for path in (ROOT / "docs" / "results" / "runs").rglob("*.csv"))
+    assert plain == []

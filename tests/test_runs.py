@@ -543,6 +543,9 @@ def test_the_checkpoint_report_is_cached_and_regenerates_from_an_archive(room_ru
 
     archived = [runs.archive_run(run, tmp_path / "archive") for run in made]
     assert all(run.checkpoints == {} for run in archived)  # no checkpoint files, their evaluations only
+    # ... kept gzip-compressed (a fifth of the size), which the report reads as it reads the plain files
+    assert sorted(path.name for path in archived[0].path.glob(f"*{name}*")) == [f"checkpoint50_{name}.gz", f"{name}.gz"]
+    assert gzip.decompress((archived[0].path / f"{name}.gz").read_bytes()) == (made[0].path / name).read_bytes()
     assert reproduce_paper.checkpoint_lines(REAL, {"ours": archived}, plan, 3, 0.5, (0.0,)) == lines
 
 
