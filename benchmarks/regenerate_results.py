@@ -378,6 +378,11 @@ SECTIONS = (
     *(Section(f"fidelity-scale-{reduction}", "runs/fidelity", ("ours",), (1, 2, 3), attention_scale(reduction),
               records="docs/results/runs/fidelity", groups=one_run_each(("ours",), (1, 2, 3)))
       for reduction in ("sum", "mean")),
+    # Issue 51's ablation on the same setting: Ours with the means (its seeds 1-3 are fidelity-scale-mean's),
+    # w/o Att and w/o Att&Dyn, five seeds each, a method and seed at a time.
+    Section("fidelity-ablation", "runs/fidelity", ("ours", "ours_no_att", "ours_no_att_dyn"), (1, 2, 3, 4, 5),
+            attention_scale("mean"), records="docs/results/runs/fidelity",
+            groups=one_run_each(("ours", "ours_no_att", "ours_no_att_dyn"), (1, 2, 3, 4, 5))),
 )
 
 

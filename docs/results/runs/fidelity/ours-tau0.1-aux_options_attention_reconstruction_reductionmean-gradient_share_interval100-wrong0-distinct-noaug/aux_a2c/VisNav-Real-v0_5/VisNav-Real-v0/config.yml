@@ -1,0 +1,35 @@
+!!python/object/apply:collections.OrderedDict
+- - - aux_options
+    - attention_reconstruction:
+        reduction: mean
+  - - aux_tasks
+    - ours
+  - - callback
+    - - sb3_aux.common.callbacks.CurriculumCallback:
+          end: 1.0
+          ramp_start_frames: 1000000
+          start: 0.1
+  - - ent_coef
+    - 0.001
+  - - gamma
+    - 0.99
+  - - gradient_share_interval
+    - 100
+  - - learning_rate
+    - 0.0007
+  - - learning_rate_decay_frames
+    - 40000000.0
+  - - max_grad_norm
+    - 0.5
+  - - n_envs
+    - 16
+  - - n_steps
+    - 20
+  - - n_timesteps
+    - 10000000.0
+  - - policy
+    - NavPolicy
+  - - replay_buffer_size
+    - 2000
+  - - vf_coef
+    - 0.5
