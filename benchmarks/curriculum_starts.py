@@ -6,7 +6,7 @@ Complexity tau bounds an episode's start-to-goal shortest path to tau times the 
 from its goal, so the same tau gives longer starts in a larger world. For each environment and
 tau this plays ``--episodes`` episodes of the fixed task list (``evaluate_navigation``, episode k
 reset with seed k; in the houses that draws a training house per episode) with the uniform
-random agent, the wrong terminate rewarded 0 as in RESULTS.md sections 4 and 12, and prints a
+random agent, the wrong terminate rewarded 0 as in LOG.md sections 4 and 12, and prints a
 markdown table: mean and largest shortest path at the start (actions), and the random SR, the
 floor a training curve at that tau has to rise above.
 """

@@ -1,4 +1,4 @@
-"""Regenerate every generated block of docs/RESULTS.md: each section's reproduce_paper.py commands.
+"""Regenerate every generated block of docs/LOG.md: each section's reproduce_paper.py commands.
 
     python benchmarks/regenerate_results.py --from-records            # the archived sections, from their records
     python benchmarks/regenerate_results.py                           # from scratch: trains every run first
@@ -9,9 +9,9 @@ under its log root (``runs/...``, git-ignored), one ``reproduce_paper.py`` call 
 methods and seeds it was made of (a finished run is reused, so a section that reports earlier
 sections' runs trains only its new ones), then rewrites its block from every run it reports.
 That is 150 runs of 300k-1M frames, about 165 core-hours on this project's CPU machines by the run
-times RESULTS.md reports (an estimate, not a measured rerun). The runs
+times LOG.md reports (an estimate, not a measured rerun). The runs
 are made with the code checked out, so where the code has changed since a section was written
-(RESULTS.md names the changes) its figures come out as new samples, not copies; the prose around
+(LOG.md names the changes) its figures come out as new samples, not copies; the prose around
 the blocks is written by hand from them.
 
 ``--from-records`` rewrites the blocks of the sections whose runs are archived under
@@ -155,7 +155,7 @@ REAL_HALF_RATE_ON_CKPT1000 = (*real_half_rate_fine_tune(REAL_HALF_RATE_SUFFIX, c
 
 @dataclasses.dataclass(frozen=True)
 class Section:
-    """One generated block of docs/RESULTS.md and the runs behind it."""
+    """One generated block of docs/LOG.md and the runs behind it."""
 
     name: str
     """``--section``: the block's marker."""
@@ -393,7 +393,7 @@ def main() -> None:
                         "order whatever the order given (default: all)")
     parser.add_argument("--from-records", action="store_true",
                         help="rewrite the sections with archived records from them, without training")
-    parser.add_argument("--results", type=Path, default=ROOT / "docs" / "RESULTS.md",
+    parser.add_argument("--results", type=Path, default=ROOT / "docs" / "LOG.md",
                         help="the results file (its figures go to results/ beside it)")
     args = parser.parse_args()
     chosen = [section for section in SECTIONS if args.sections is None or section.name in args.sections]

@@ -1,4 +1,4 @@
-"""Regenerate the paper comparison of docs/RESULTS.md: train (or reuse), evaluate, tabulate, plot.
+"""Regenerate the paper comparison of docs/LOG.md: train (or reuse), evaluate, tabulate, plot.
 
     python benchmarks/reproduce_paper.py                       # everything, from scratch if no runs exist
     python benchmarks/reproduce_paper.py --report-only         # tables and plots from the finished runs
@@ -12,14 +12,14 @@
     python benchmarks/reproduce_paper.py --fine-tune LONG-LABEL_SUFFIX 500000 --fine-tune-label section51 ...   # a chain's short name
 
 Every run is ``sb3-aux train --method M --paper --env E -f LOG_ROOT/M --seed S -n FRAMES``: the paper's
-configuration (``zoo_configs/paper/``) that every section of RESULTS before the default recipe started
+configuration (``zoo_configs/paper/``) that every section of the log (docs/LOG.md) before the default recipe started
 from, with the flags below over it; with ``--recipe``, ``sb3-aux train`` without ``--paper``: the
 default recipe (``zoo_configs/``), as one run (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
 notebooks read the same runs). Each finished run's model is evaluated on the fixed task list
 (``--eval-episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
 the episodes are cached beside the run (the reference agents' under LOG_ROOT/references/). The
-script then rewrites the part of docs/RESULTS.md between its markers (tables, frames to SR 0.8)
+script then rewrites the part of docs/LOG.md between its markers (tables, frames to SR 0.8)
 and the figures under docs/results/; the prose around them is written by hand. ``--archive`` copies
 what the report read, all but the models, to a log root of its own (docs/results/runs/ is
 committed), from which ``--report-only`` regenerates the same block on any machine.
@@ -527,7 +527,7 @@ def method_overrides(methods: Sequence[str], every_run: Mapping[str, object],
         tasks = overrides[method].get("aux_tasks", method)
         if tasks not in (method, f"{LEGACY_PREFIX}{method}"):
             raise ValueError(f"aux_tasks would replace the tasks of a method; --methods chooses them (aux_tasks:"
-                             f"{LEGACY_PREFIX}{method} gives what RESULTS' sections 1-71 trained as {method}), and "
+                             f"{LEGACY_PREFIX}{method} gives what the log's sections 1-71 trained as {method}), and "
                              "\"aux_weights:{'depth_prediction': 0.2}\" changes weights of each method's own")
         try:
             if trains:
@@ -731,7 +731,7 @@ def main() -> None:
                              "reference episodes to this log root, which --report-only reads (runs/ is git-ignored "
                              "and lives only on its machine)")
     parser.add_argument("--section", default="paper", help="name of the generated block in the results file")
-    parser.add_argument("--results", type=Path, default=Path("docs/RESULTS.md"))
+    parser.add_argument("--results", type=Path, default=Path("docs/LOG.md"))
     parser.add_argument("--threads", type=int, default=1,
                         help="torch threads (training: rl-zoo3 --num-threads; evaluation)")
     args = parser.parse_args()
@@ -847,7 +847,7 @@ def main() -> None:
     plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),
                                hyperparams=hyperparams, env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,
                                eval_envs=args.eval_envs, train_args=("--num-threads", str(args.threads), *checkpoint_args),
-                               paper=not args.recipe)  # RESULTS' sections: the paper's files, the flags above over them
+                               paper=not args.recipe)  # the log's sections: the paper's files, the flags above over them
              for env_id in args.envs}
 
     def method_plan(env_id: str, method: str) -> runs.Plan:

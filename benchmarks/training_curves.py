@@ -7,7 +7,7 @@ Reads every run under each LOG_ROOT (rl-zoo3's ``-f`` layout, see ``sb3_aux.runs
 stopped, from its monitor files. Each cell is ``SR / length`` over the last ``--window`` training
 episodes finished by that frame, or with ``--frame-window F`` over the episodes that ended in the
 ``F`` frames up to it (``-`` where the run had not reached it). These are the hand-sized tables of
-docs/RESULTS.md; the curves and evaluation tables there come from ``benchmarks/reproduce_paper.py``.
+docs/LOG.md; the curves and evaluation tables there come from ``benchmarks/reproduce_paper.py``.
 """
 
 from __future__ import annotations

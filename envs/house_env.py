@@ -62,7 +62,7 @@ class HouseNavEnv(LatticeNavEnv):
     :param render_cache_mb: memory bound of the per-house cache of rendered views.
     :param render_mode: ``None`` or "rgb_array" (observation | goal | top-down map).
     :param wrong_terminate_reward: reward of a terminate away from the goal, in [-1, 0]
-        (A2C-VN's 0, the default; the paper's -0.1 makes learners stop terminating, docs/RESULTS.md 1-3).
+        (A2C-VN's 0, the default; the paper's -0.1 makes learners stop terminating, docs/LOG.md 1-3).
     :param collision_reward: reward of a forward or backward move that a wall blocks, in [-1, 0]
         (the paper's 0; A2C-VN used -0.01).
     :param turn_reward: reward of every turn, in [-1, 0] (the paper's 0; A2C-VN's environment: -0.01).

@@ -108,7 +108,7 @@ class MeshBuilder:
                 if not sphere:
                     normal[2] = 0.0
                 # Unit length: TinyRenderer appears to renormalise a file mesh's normals in place at
-                # every render, and a non-unit one flipped a pixel between renders (RESULTS section 19).
+                # every render, and a non-unit one flipped a pixel between renders (LOG section 19).
                 self.quad(corners, normal / np.linalg.norm(normal), uv)
         if not sphere:
             top = centre[2] + half_height
@@ -207,7 +207,7 @@ def house_mesh(layout: HouseLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray,
 def write_obj(path: str, vertices: np.ndarray, normals: np.ndarray, uvs: np.ndarray, indices: np.ndarray) -> None:
     """Wavefront OBJ of a mesh whose vertex k has position, normal and uv k. The numbers are
     written exactly (``%.17g`` round-trips a float64), so the loaded mesh renders as the arrays
-    do, given unit normals (docs/RESULTS.md section 19)."""
+    do, given unit normals (docs/LOG.md section 19)."""
     corners = indices.reshape(-1, 3) + 1  # OBJ counts from 1
     with open(path, "w") as obj:
         np.savetxt(obj, vertices, fmt="v %.17g %.17g %.17g")

@@ -29,7 +29,7 @@ MAX_DEPTH = 10.0
 SUCCESS_REWARD = 1.0
 WRONG_TERMINATE_REWARD = 0.0
 """Reward of a terminate away from the goal: A2C-VN's. The paper's -0.1 (``zoo_configs/paper/``) teaches
-every method on the dataset never to terminate (docs/RESULTS.md sections 1-3); 0 lets them learn."""
+every method on the dataset never to terminate (docs/LOG.md sections 1-3); 0 lets them learn."""
 COLLISION_REWARD = 0.0
 """Reward of a blocked forward or backward move: none, as in the paper (A2C-VN gave -0.01)."""
 TURN_REWARD = 0.0
@@ -156,7 +156,7 @@ class LatticeNavEnv(gym.Env):
     :param complexity: curriculum bound tau in [0, 1] on the start-to-goal shortest path.
     :param render_mode: ``None`` or ``"rgb_array"``.
     :param wrong_terminate_reward: reward of a terminate away from the goal, in [-1, 0]
-        (A2C-VN's 0, the default; the paper's -0.1 makes learners stop terminating, docs/RESULTS.md 1-3).
+        (A2C-VN's 0, the default; the paper's -0.1 makes learners stop terminating, docs/LOG.md 1-3).
     :param collision_reward: reward of a forward or backward move that a wall blocks, in [-1, 0]
         (the paper's 0; A2C-VN used -0.01).
     :param turn_reward: reward of every turn left or right, in [-1, 0] (the paper's 0; A2C-VN's

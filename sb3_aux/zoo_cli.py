@@ -33,7 +33,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
                        "hyperparameters from zoo_configs/<method>.yml, the default recipe (or give rl-zoo3's -conf FILE)")
     train.add_argument("--paper", action="store_true",
                        help="the paper's literal configuration instead, zoo_configs/paper/<method>.yml (its reward and "
-                            "curriculum collapse on the dataset: docs/RESULTS.md sections 1-3)")
+                            "curriculum collapse on the dataset: docs/LOG.md sections 1-3)")
     train.add_argument("--resume", metavar="RUN", help="continue the run in folder RUN (rl-zoo3's <log>/aux_a2c/<env>_<id>) "
                        "from its latest resume checkpoint, exactly as if it had not stopped: its own flags, frame count, "
                        "schedules, replay, episodes and logs (give no other flag)")

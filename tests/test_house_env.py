@@ -327,7 +327,7 @@ def test_house_mesh_normals_are_unit_vectors(seed):
 def test_a_view_renders_the_same_every_time():
     """TinyRenderer appears to renormalise a file mesh's normals in place at every render: while
     the decorations' normals were not unit vectors, this view of house 874411 alternated by one
-    colour level between renders (RESULTS section 19)."""
+    colour level between renders (LOG section 19)."""
     env = HouseNavEnv(house_seed=874411)
     try:
         x, y = env.graph.positions(2143)
@@ -340,7 +340,7 @@ def test_a_view_renders_the_same_every_time():
 
 def test_a_view_does_not_depend_on_other_scenes_in_the_process():
     """A training process holds one scene, one PyBullet client, per environment: what the others
-    show and render must not change a view (RESULTS section 19)."""
+    show and render must not change a view (LOG section 19)."""
     watched, other = HouseScene(84), HouseScene(84)
     poses = ((1.5, 1.5, 0.0), (2.0, 3.0, 1.6), (3.2, 2.1, 3.9), (2.5, 2.5, 4.7))
     try:

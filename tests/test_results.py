@@ -1,4 +1,4 @@
-"""benchmarks/regenerate_results.py: every generated block of docs/RESULTS.md has its commands, and
+"""benchmarks/regenerate_results.py: every generated block of docs/LOG.md has its commands, and
 the archived ones regenerate from their records as committed."""
 
 from __future__ import annotations
@@ -13,7 +13,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "docs" / "RESULTS.md"
+LOG = ROOT / "docs" / "LOG.md"
+"""The lab log: every section in the order its runs were made, with their generated blocks."""
 SCRIPT = ROOT / "benchmarks" / "regenerate_results.py"
 
 
@@ -34,7 +35,7 @@ def blocks(text: str) -> dict[str, str]:
 
 def test_every_generated_block_has_its_commands(regenerate_results):
     names = [section.name for section in regenerate_results.SECTIONS]  # in training order, not the file's
-    assert len(set(names)) == len(names) and set(names) == set(blocks(RESULTS.read_text()))
+    assert len(set(names)) == len(names) and set(names) == set(blocks(LOG.read_text()))
 
 
 def test_from_scratch_a_section_trains_its_groups_then_reports_them_all(regenerate_results):
@@ -53,18 +54,18 @@ def test_from_scratch_a_section_trains_its_groups_then_reports_them_all(regenera
 
 
 def test_the_archived_sections_regenerate_from_their_records_as_committed(regenerate_results, tmp_path):
-    results = tmp_path / "RESULTS.md"
-    shutil.copyfile(RESULTS, results)
+    results = tmp_path / "LOG.md"
+    shutil.copyfile(LOG, results)
     done = subprocess.run([sys.executable, str(SCRIPT), "--from-records", "--results", str(results)],
                           capture_output=True, text=True, check=True)
     assert "no records of paper, curriculum, wrong0, gate, house, house05 (their runs are gone)" in done.stdout
-    assert results.read_text() == RESULTS.read_text()
+    assert results.read_text() == LOG.read_text()
     archived = [section.name for section in regenerate_results.SECTIONS if section.records]
-    linked = {name for section, block in blocks(RESULTS.read_text()).items() if section in archived
+    linked = {name for section, block in blocks(LOG.read_text()).items() if section in archived
               for name in re.findall(r"\]\(results/(\S+\.png)\)", block)}
     assert linked and {figure.name for figure in (tmp_path / "results").iterdir()} == linked
     for name in linked:
-        assert (tmp_path / "results" / name).read_bytes() == (RESULTS.parent / "results" / name).read_bytes(), name
+        assert (tmp_path / "results" / name).read_bytes() == (LOG.parent / "results" / name).read_bytes(), name
 
 
 def test_an_archived_block_draws_an_ablations_figure_only_beside_an_ablation(regenerate_results):
@@ -72,7 +73,7 @@ def test_an_archived_block_draws_an_ablations_figure_only_beside_an_ablation(reg
     "ablations" figure that repeats the main one."""
     archived = {section.name for section in regenerate_results.SECTIONS if section.records}
     checked = 0
-    for section, block in blocks(RESULTS.read_text()).items():
+    for section, block in blocks(LOG.read_text()).items():
         if section in archived:
             runs_line = next(line for line in block.splitlines() if line.startswith("Runs: "))
             assert ("ablations](" in block) == ("w/o" in runs_line), section
@@ -82,7 +83,7 @@ def test_an_archived_block_draws_an_ablations_figure_only_beside_an_ablation(reg
 
 def test_records_that_do_not_exist_are_named(tmp_path):
     done = subprocess.run([sys.executable, str(SCRIPT), "--from-records", "--sections", "house", "housegate",
-                           "--results", str(tmp_path / "RESULTS.md")], capture_output=True, text=True)
+                           "--results", str(tmp_path / "LOG.md")], capture_output=True, text=True)
     assert done.returncode == 2 and "no records of house: their runs are gone" in done.stderr
 
 
@@ -91,3 +92,19 @@ def test_the_archived_records_keep_their_tables_compressed():
     plain CSV under docs/results/runs is a copy made by hand, or by a report that evaluated anew."""
     plain = sorted(str(path.relative_to(ROOT)) for path in (ROOT / "docs" / "results" / "runs").rglob("*.csv"))
     assert plain == []
+
+
+RESULTS = ROOT / "docs" / "RESULTS.md"
+"""The results by the paper's tables, written by hand from the log's sections."""
+
+
+def test_the_results_page_stays_short_and_links_what_exists():
+    text = RESULTS.read_text()
+    assert len(text.splitlines()) <= 400
+    assert "<!-- reproduce_paper.py" not in text  # generated blocks belong to the log
+    figures = re.findall(r"!\[[^\]]*\]\((results/[^)\s]+\.png)\)", text)
+    assert figures and all((RESULTS.parent / figure).is_file() for figure in figures)
+    assert "](LOG.md)" in text
+    last_section = max(int(number) for number in re.findall(r"^## (\d+)\. ", LOG.read_text(), flags=re.MULTILINE))
+    cited = [int(number) for number in re.findall(r"\b(?:LOG )?sections? (\d+)", text)]
+    assert cited and max(cited) <= last_section

@@ -28,7 +28,7 @@ VisNav-House-v0:
   replay_batch_size: 16
   replay_batching: per_task
   learning_starts: 32000
-  # The houses' success gate (docs/RESULTS.md sections 15-22): tau from 0.05, up 0.05 at a training
+  # The houses' success gate (docs/LOG.md sections 15-22): tau from 0.05, up 0.05 at a training
   # SR of 0.3; the rest of the recipe is AuxA2C's defaults (the houses have no augmentation).
   curriculum: {start: 0.05, step: 0.05, threshold: 0.3, window: 500}
   learning_rate_drops: [[0.75, 0.5]]

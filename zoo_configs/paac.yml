@@ -23,7 +23,7 @@ VisNav-House-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
-  # The houses' success gate (docs/RESULTS.md sections 15-22): tau from 0.05, up 0.05 at a training
+  # The houses' success gate (docs/LOG.md sections 15-22): tau from 0.05, up 0.05 at a training
   # SR of 0.3; the rest of the recipe is AuxA2C's defaults (the houses have no augmentation).
   curriculum: {start: 0.05, step: 0.05, threshold: 0.3, window: 500}
   learning_rate_drops: [[0.75, 0.5]]

@@ -55,16 +55,16 @@ DEFAULT_N_ENVS = 16
 """Environments built for an environment id (Table 1)."""
 DEFAULT_CURRICULUM: dict[str, Any] = {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "full_difficulty_by": 0.5}
 """The default recipe's curriculum (docs/AUX_A2C.md): tau from 0.1, up 0.1 each time 500 training
-episodes at the current tau succeed at 0.7 or more (RESULTS sections 45-49), and no later than a
+episodes at the current tau succeed at 0.7 or more (LOG sections 45-49), and no later than a
 ramp that reaches full difficulty at half the frames (on small grids the gate alone held tau below 1
 for 90% of a run, docs/AUX_A2C.md)."""
 AFTER_CURRICULUM = "curriculum"
 """``augmentation_start`` for images augmented once the curriculum's gate opens at full difficulty."""
 DEFAULT_AUGMENTATION_START = AFTER_CURRICULUM
 """The default recipe shows the images as stored until the learner masters full difficulty on them,
-augmented ones after (RESULTS 43-46 and 50-54)."""
+augmented ones after (LOG 43-46 and 50-54)."""
 DEFAULT_LEARNING_RATE_DROPS = ((0.75, 0.5),)
-"""The default recipe halves the learning rate for the last quarter of the frames (RESULTS 53-54, 61:
+"""The default recipe halves the learning rate for the last quarter of the frames (LOG 53-54, 61:
 the last 1M of 4M)."""
 SCHEDULE_OPTIONS = ("curriculum", "augmentation_start", "learning_rate_drops")
 """The default recipe's schedules: a model saved before they existed trained without them."""

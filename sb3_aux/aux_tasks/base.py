@@ -176,7 +176,7 @@ AUX_TASK_PRESETS: dict[str, AuxTaskConfig] = {
     "ours": {**_OURS_NO_ATT, "attention_reconstruction": {"weight": 0.01}},
     "ours_no_att": _OURS_NO_ATT,
     "ours_no_att_dyn": _OURS_NO_ATT_DYN,
-    # Before docs/FIDELITY.md (RESULTS sections 1-71 trained these under the names without legacy_):
+    # Before docs/FIDELITY.md (LOG sections 1-71 trained these under the names without legacy_):
     # Table 1's tasks plus A2C-VN's plain reconstruction in every A2C-VN-derived method, reward
     # prediction on the stored (timeout-bootstrapped) rewards, the attention loss as per-element means.
     "legacy_unreal": {**_UNREAL, "reward_prediction": {"weight": 1.0, "targets": "stored"}},
@@ -186,7 +186,7 @@ AUX_TASK_PRESETS: dict[str, AuxTaskConfig] = {
     "legacy_ours_no_att_dyn": _LEGACY_A2C_VN_TASKS,
 }
 """The paper's configurations (PAPER.md, "Baselines and ablations"; weights from Table 1), A2C-VN's
-as its code has it, and the ``legacy_`` presets that RESULTS' sections 1-71 trained (docs/FIDELITY.md)."""
+as its code has it, and the ``legacy_`` presets that the log's sections 1-71 trained (docs/FIDELITY.md)."""
 
 LEGACY_PREFIX = "legacy_"
 METHOD_PRESETS = tuple(name for name in AUX_TASK_PRESETS if not name.startswith(LEGACY_PREFIX))

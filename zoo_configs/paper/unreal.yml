@@ -2,9 +2,9 @@
 #   sb3-aux train --method unreal --paper --env VisNav-Real-v0
 # It is not the default: on the dataset its reward (-0.1 for a wrong terminate) and curriculum (tau
 # 0.3 rising to 1 on a fixed ramp) make every method learn never to terminate, SR about 0
-# (docs/RESULTS.md sections 1-3). The default recipe, zoo_configs/unreal.yml, differs in the
+# (docs/LOG.md sections 1-3). The default recipe, zoo_configs/unreal.yml, differs in the
 # reward, the curriculum, the augmentation's and the learning rate's schedules (docs/AUX_A2C.md).
-# Every run of docs/RESULTS.md was trained from this file (benchmarks/reproduce_paper.py uses it).
+# Every run of docs/LOG.md was trained from this file (benchmarks/reproduce_paper.py uses it).
 #
 # rl-zoo3 hyperparameters of UNREAL: pixel control + reward prediction + value replay.
 # Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames,
