@@ -814,7 +814,7 @@ def test_a_method_takes_its_legacy_preset_and_task_options_in_its_label():
     overrides = reproduce_paper.method_overrides(("ours", "ours_no_att"), {}, own)
     assert reproduce_paper.hyperparameter_label(overrides["ours"]) == "-aux_taskslegacy_ours"
     assert reproduce_paper.hyperparameter_label(overrides["ours_no_att"]) == "-aux_options_depth_prediction_hidden_channels8"
-    with pytest.raises(ValueError, match="aux_tasks:legacy_ours_no_att gives what RESULTS' sections 1-71 trained"):
+    with pytest.raises(ValueError, match="aux_tasks:legacy_ours_no_att gives what the log's sections 1-71 trained"):
         reproduce_paper.method_overrides(("ours_no_att",), {}, {"ours_no_att": {"aux_tasks": "legacy_ours"}})
     with pytest.raises(ValueError, match="aux_options names \\['attention_reconstruction'\\]"):
         reproduce_paper.method_overrides(("ours_no_att",), {"aux_options": {"attention_reconstruction": {"size": 21}}}, {})
