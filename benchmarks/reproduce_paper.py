@@ -1,6 +1,7 @@
 """Regenerate the paper comparison of docs/LOG.md: train (or reuse), evaluate, tabulate, plot.
 
     python benchmarks/reproduce_paper.py                       # everything, from scratch if no runs exist
+    python benchmarks/reproduce_paper.py --experiment experiments/table3-recipe.yml --methods ours --seeds 1
     python benchmarks/reproduce_paper.py --report-only         # tables and plots from the finished runs
     python benchmarks/reproduce_paper.py --envs VisNav-Real-v0 --methods ours paac --seeds 1
     python benchmarks/reproduce_paper.py --report-only --archive docs/results/runs/paper   # ... and keep the runs' records
@@ -33,6 +34,14 @@ its threshold). ``--read-checkpoints-alongside`` reads the checkpoints in a seco
 the runs train, on a core of their own, so that the report does not wait for them afterwards.
 ``--report-only --checkpoints-only`` makes a block of the checkpoint tables alone, for another
 reading (more episodes, another TAU) of runs that another block reports in full.
+
+``--experiment FILE`` reads an experiment from a YAML file (``experiments/``): its keys are these
+options' names with underscores (``log_root``, ``checkpoint_eval``, ``method_hyperparams``, ...),
+a list for an option of several values, a mapping for ``KEY:VALUE`` pairs (``hyperparams``,
+``augmentation``, ``robustness_eval``) and for the per-method options (``method_seeds``,
+``method_hyperparams``), ``true`` for a switch. Options given on the command line after it
+override the file's, e.g. ``--methods ours --seeds 1`` to train one of its runs (a method's own
+options in the file hold for it; one given in both is refused).
 """
 
 from __future__ import annotations
@@ -43,6 +52,7 @@ import io
 import math
 import multiprocessing
 import re
+import sys
 import time
 import zipfile
 from collections.abc import Callable, Mapping, Sequence
@@ -54,6 +64,7 @@ matplotlib.use("Agg")  # files only; no display on a server
 
 import pandas as pd
 import torch as th
+import yaml
 from filelock import FileLock
 from PIL import Image
 from rl_zoo3.utils import StoreDict
@@ -625,8 +636,97 @@ def replace_generated(document: Path, section: str, generated: str) -> None:
     atomic_write_text(document, text)
 
 
-def main() -> None:
+def experiment_arguments(parser: argparse.ArgumentParser, path: Path) -> list[str]:
+    """The command-line arguments that the experiment file ``path`` stands for (``--experiment``).
+
+    :raises SystemExit: through ``parser.error``, naming the file and the key, for a file that is no
+        YAML mapping, a key that is no option, or a value of the wrong shape for its option
+    """
+    try:
+        experiment = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        parser.error(f"--experiment {path}: cannot be read as YAML ({error})")
+    if not isinstance(experiment, dict):
+        parser.error(f"--experiment {path}: an experiment is a YAML mapping of options, got {type(experiment).__name__}")
+    options = {action.dest: action for action in parser._actions if action.option_strings and action.dest != "help"}
+    arguments: list[str] = []
+    for key, value in experiment.items():
+        if key == LOG_KEY:
+            continue
+        action = options.get(key)
+        if action is None or key == "experiment":
+            parser.error(f"--experiment {path}: {key!r} is no option; the keys are {sorted(set(options) - {'experiment'})}")
+        flag = action.option_strings[0]
+
+        def shape(expected: str) -> None:
+            parser.error(f"--experiment {path}: {key} takes {expected}, got {value!r}")
+
+        if isinstance(action, argparse._StoreTrueAction):
+            if not isinstance(value, bool):
+                shape("true or false")
+            arguments += [flag] if value else []
+        elif isinstance(action, PerMethodAction):
+            if not isinstance(value, dict):
+                shape("a mapping of methods to their values")
+            for method, values in value.items():
+                if isinstance(action, MethodHyperparamsAction):
+                    if not isinstance(values, dict):
+                        shape(f"a mapping of KEY: VALUE pairs for {method}")
+                    arguments += [flag, str(method), *(f"{name}:{setting!r}" for name, setting in values.items())]
+                else:
+                    arguments += [flag, str(method), *map(str, values if isinstance(values, list) else [values])]
+        elif isinstance(action, StoreDict):
+            if not isinstance(value, dict):
+                shape("a mapping of KEY: VALUE pairs")
+            if isinstance(action, AugmentationAction):  # its ranges are pairs, which YAML writes as lists
+                value = {name: tuple(setting) if isinstance(setting, list) else setting for name, setting in value.items()}
+            arguments += [flag, *(f"{name}:{setting!r}" for name, setting in value.items())]
+        elif action.nargs is not None:
+            values = value if isinstance(value, list) else [value]
+            if isinstance(action.nargs, int) and len(values) != action.nargs:
+                shape(f"a list of {action.nargs} values ({', '.join(action.metavar)})")
+            arguments += [flag, *map(str, values)]
+        else:
+            if isinstance(value, (list, dict)):
+                shape("one value")
+            arguments += [flag, str(value)]
+    return arguments
+
+
+PER_METHOD_OPTIONS = ("method_seeds", "method_hyperparams")
+
+LOG_KEY = "log"
+"""An experiment file's key that is no option: how ``benchmarks/regenerate_results.py`` remakes the
+log's block (its ``records``, its ``trainings``, whether it ``rereads`` another block's runs)."""
+
+
+def parse_arguments(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
+    """``argv`` parsed after the arguments of its ``--experiment`` file, so that the command line's
+    override them. The file's per-method options (``method_seeds``, ``method_hyperparams``) hold for
+    the methods that the command line keeps (``--methods ours`` trains Ours' runs with Ours' settings),
+    and ``--seeds`` on the command line replaces the file's seeds, ``method_seeds`` too; given on the
+    command line for a method it leaves out, they are refused as without a file. The file's
+    :data:`LOG_KEY` is regenerate_results.py's, not an option."""
+    finder = argparse.ArgumentParser(add_help=False)
+    finder.add_argument("--experiment", type=Path)
+    experiment = finder.parse_known_args(argv)[0].experiment
+    if experiment is None:
+        return parser.parse_args(argv)
+    args = parser.parse_args([*experiment_arguments(parser, experiment), *argv])
+    command_line = parser.parse_args(argv)
+    for option in PER_METHOD_OPTIONS:
+        setattr(args, option, {method: values for method, values in getattr(args, option).items()
+                               if method in args.methods or method in getattr(command_line, option)})
+    if "--seeds" in argv:  # the command line picks the seeds: the file's per-method seeds give way
+        args.method_seeds = command_line.method_seeds
+    return args
+
+
+def argument_parser() -> argparse.ArgumentParser:
+    """The options of a run of this script (an ``--experiment`` file's keys are their names)."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--experiment", type=Path, metavar="FILE",
+                        help="an experiment's options from a YAML file (experiments/); options given after it override them")
     parser.add_argument("--log-root", type=Path, default=Path("runs/paper"))
     parser.add_argument("--envs", nargs="+", default=list(FRAMES), choices=list(FRAMES))
     parser.add_argument("--methods", nargs="+", default=list(runs.METHOD_TITLES), choices=list(runs.METHOD_TITLES))
@@ -734,7 +834,12 @@ def main() -> None:
     parser.add_argument("--results", type=Path, default=Path("docs/LOG.md"))
     parser.add_argument("--threads", type=int, default=1,
                         help="torch threads (training: rl-zoo3 --num-threads; evaluation)")
-    args = parser.parse_args()
+    return parser
+
+
+def main() -> None:
+    parser = argument_parser()
+    args = parse_arguments(parser, sys.argv[1:])
     if not all(0 < threshold <= 1 for threshold in args.success_thresholds):
         parser.error(f"--success-thresholds are success rates in (0, 1], got {args.success_thresholds}")
     if args.threshold_window is not None and args.threshold_window < 1:

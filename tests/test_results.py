@@ -45,12 +45,25 @@ def test_from_scratch_a_section_trains_its_groups_then_reports_them_all(regenera
                 command[command.index("--seeds") + 1:command.index("--seeds") + 2]) for command in trainings]
     assert trained == [(["ours", "paac"], ["2"]), (["paac"], ["1"]), (["ours_no_att"], ["2"])]
     assert all("--report-only" not in command for command in trainings) and report[-1] == "--report-only"
-    assert report[:2] == ["--log-root", "runs/house-fix"]
+    assert report == ["--experiment", "experiments/log/13-housegate1m-fix2.yml", "--report-only"]  # its log root
     whole = next(section for section in regenerate_results.SECTIONS if section.name == "housegate1m")
-    assert [command[-1] for command in whole.commands(from_records=False)] == ["housegate1m"]  # one command trains all
+    assert whole.commands(from_records=False) == [["--experiment", "experiments/log/11-housegate1m.yml"]]  # trains all
     reread = next(section for section in regenerate_results.SECTIONS if section.rereads)  # another section's runs
     (command,) = reread.commands(from_records=False)
-    assert command[:2] == ["--log-root", "runs/real-tau01"] and command[-1] == "--report-only"
+    assert command[2:] == ["--log-root", "runs/real-tau01", "--report-only"]
+
+
+def test_every_blocks_experiment_file_reads_as_the_runners_options(regenerate_results):
+    """A key that is no option, or a value of the wrong shape, fails here in a second, not after hours
+    of training (a from-scratch regeneration runs the files in order)."""
+    spec = importlib.util.spec_from_file_location("reproduce_paper", ROOT / "benchmarks" / "reproduce_paper.py")
+    reproduce_paper = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(reproduce_paper)
+    parser = reproduce_paper.argument_parser()
+    for section in regenerate_results.SECTIONS:
+        for command in section.commands(from_records=False) + (section.commands(True) if section.records else []):
+            args = reproduce_paper.parse_arguments(parser, command)
+            assert args.section == section.name and set(args.methods) >= set(args.method_hyperparams), section.name
 
 
 def test_the_archived_sections_regenerate_from_their_records_as_committed(regenerate_results, tmp_path):

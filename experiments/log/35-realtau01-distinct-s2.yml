@@ -1,0 +1,21 @@
+# docs/LOG.md block 'realtau01-distinct-s2':
+# realtau01-distinct's second seeds, beside its first.
+section: realtau01-distinct-s2
+log_root: runs/real-tau01
+methods: [ours, a2c_vn]
+seeds: [1, 2]
+envs: [VisNav-Real-v0]
+frames: 500000
+curriculum: [0.1, 500000]
+wrong_terminate_reward: 0
+late_frames: 100000
+success_thresholds: [0.8, 0.5, 0.3]
+threshold_window: 500
+checkpoint_frames: 100000
+checkpoint_eval: [200, 0.1]
+distinct_goals: true
+log:
+  records: docs/results/runs/real-tau01
+  trainings:
+  - {methods: [a2c_vn], seeds: [2]}
+  - {methods: [ours], seeds: [2]}

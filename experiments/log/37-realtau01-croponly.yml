@@ -1,0 +1,26 @@
+# docs/LOG.md block 'realtau01-croponly':
+# realtau01-distinct for 300k frames with half of the augmentation: the crop alone, then the rest alone;
+# A2C-VN's runs first, then Ours'.
+section: realtau01-croponly
+log_root: runs/real-tau01
+methods: [ours, a2c_vn]
+seeds: [1]
+envs: [VisNav-Real-v0]
+frames: 300000
+curriculum: [0.1, 300000]
+wrong_terminate_reward: 0
+late_frames: 100000
+success_thresholds: [0.8, 0.5, 0.3]
+threshold_window: 500
+checkpoint_frames: 100000
+checkpoint_eval: [200, 0.1]
+distinct_goals: true
+augmentation:
+  contrast: [1, 1]
+  brightness: [1, 1]
+  max_noise_std: 0
+log:
+  records: docs/results/runs/real-tau01
+  trainings:
+  - {methods: [a2c_vn], seeds: [1]}
+  - {methods: [ours], seeds: [1]}

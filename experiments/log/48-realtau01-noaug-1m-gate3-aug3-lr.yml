@@ -1,0 +1,18 @@
+# docs/LOG.md block 'realtau01-noaug-1m-gate3-aug3-lr':
+# realtau01-noaug-1m-gate3-aug2-lr's runs on for 500k frames, the same settings.
+section: realtau01-noaug-1m-gate3-aug3-lr
+log_root: runs/real-tau01
+methods: [ours, a2c_vn]
+seeds: [1]
+envs: [VisNav-Real-v0]
+frames: 500000
+gated_curriculum: [1, 0.1, 0.7]
+wrong_terminate_reward: 0
+distinct_goals: true
+fine_tune: [gate1s0.1t0.7-learning_rate0.00035-wrong0-distinct-from_section51, '500000']
+late_frames: 100000
+success_thresholds: [0.8, 0.5, 0.3]
+checkpoint_frames: 100000
+checkpoint_eval: [200, 1]
+hyperparams: {learning_rate: 0.00035}
+log: {records: docs/results/runs/real-tau01}

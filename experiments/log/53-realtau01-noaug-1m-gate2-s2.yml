@@ -1,0 +1,21 @@
+# docs/LOG.md block 'realtau01-noaug-1m-gate2-s2'
+section: realtau01-noaug-1m-gate2-s2
+log_root: runs/real-tau01
+methods: [ours, a2c_vn]
+seeds: [1, 2]
+envs: [VisNav-Real-v0]
+frames: 500000
+gated_curriculum: [0.6, 0.1, 0.7]
+wrong_terminate_reward: 0
+distinct_goals: true
+no_augmentation: true
+fine_tune: [gate0.2s0.1t0.7-wrong0-distinct-noaug-from_tau0.1-wrong0-distinct-noaug_1000000, '500000']
+late_frames: 100000
+success_thresholds: [0.8, 0.5, 0.3]
+checkpoint_frames: 100000
+checkpoint_eval: [200, 1]
+log:
+  records: docs/results/runs/real-tau01
+  trainings:
+  - {methods: [ours], seeds: [2]}
+  - {methods: [a2c_vn], seeds: [2]}
