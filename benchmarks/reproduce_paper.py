@@ -623,10 +623,24 @@ def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Seque
                              "--fine-tune-label")
 
 
+def block_markers(section: str) -> tuple[str, str]:
+    """The lines that open and close the generated block of ``section``."""
+    return f"<!-- reproduce_paper.py {section}: begin -->", f"<!-- reproduce_paper.py {section}: end -->"
+
+
+def generated_block(document: Path, section: str) -> str | None:
+    """What ``document`` holds between the markers of ``section`` (None: no such block)."""
+    text = document.read_text() if document.exists() else ""
+    begin, end = block_markers(section)
+    if begin not in text or end not in text:
+        return None
+    return text.split(begin, 1)[1].split(end, 1)[0]
+
+
 def replace_generated(document: Path, section: str, generated: str) -> None:
     """Put ``generated`` between the markers of ``section`` in ``document`` (appended with them if absent)."""
     text = document.read_text() if document.exists() else ""
-    begin, end = f"<!-- reproduce_paper.py {section}: begin -->", f"<!-- reproduce_paper.py {section}: end -->"
+    begin, end = block_markers(section)
     block = f"{begin}\n{generated}\n{end}"
     if begin in text and end in text:
         before, rest = text.split(begin, 1)
@@ -981,6 +995,7 @@ def main() -> None:
             daemon=True)  # ends with this process if training fails
         reader.start()
     generated = []
+    reported = False  # a run found for any environment
     for env_id, plan in plans.items():
         by_method = {}
         for method in args.methods:
@@ -991,6 +1006,7 @@ def main() -> None:
             else:
                 by_method[method] = method_plan(env_id, method).train_or_load(
                     labels[method], env_id, method=method, pretrained=pretrained.get((env_id, method), ()))
+        reported = reported or any(by_method.values())
         if args.checkpoints_only:
             generated += runs_lines(env_id, by_method)
         else:
@@ -1004,6 +1020,11 @@ def main() -> None:
                                           tuple(args.success_thresholds), args.late_readings)
         if args.archive:
             archive(by_method, plan, env_id, args.archive)
+    existing = generated_block(args.results, args.section)
+    if args.report_only and not reported and existing is not None and "\nRuns: " in existing:
+        parser.error(f"--report-only found none of the runs of block {args.section!r} under {args.log_root}, and "
+                     f"{args.results} reports runs there: left as it is. Give the log root that holds them "
+                     "(--log-root, e.g. the block's records under docs/results/runs/)")
     replace_generated(args.results, args.section, "\n".join(generated))
     if reader is not None:
         reader.join()

@@ -82,3 +82,22 @@ def test_a_bad_experiment_file_is_refused_by_name(reproduce_paper, tmp_path, cap
         parsed(reproduce_paper, ["--experiment", str(path)])
     assert stopped.value.code == 2 and message in capsys.readouterr().err
 
+
+
+def test_a_report_that_finds_none_of_a_blocks_runs_leaves_the_block_as_it_is(reproduce_paper, tmp_path, monkeypatch,
+                                                                               capsys):
+    """A mistyped --log-root would otherwise replace the block's tables by "No finished runs yet."."""
+    log = tmp_path / "LOG.md"
+    block = "<!-- reproduce_paper.py fidelity-ablation: begin -->\n### VisNav-Real-v0\n\nRuns: Ours seeds [1]\n" \
+            "<!-- reproduce_paper.py fidelity-ablation: end -->\n"
+    log.write_text(block)
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--experiment",
+                                     str(ROOT / "experiments" / "log" / "71-fidelity-ablation.yml"),
+                                     "--log-root", str(tmp_path / "empty"), "--report-only", "--results", str(log)])
+    with pytest.raises(SystemExit):
+        reproduce_paper.main()
+    assert "--report-only found none of the runs of block 'fidelity-ablation'" in capsys.readouterr().err
+    assert log.read_text() == block
+    log.write_text("")  # a block not written yet: "No finished runs yet." is what there is to say
+    reproduce_paper.main()
+    assert "No finished runs yet." in log.read_text()
