@@ -41,7 +41,7 @@ a list for an option of several values, a mapping for ``KEY:VALUE`` pairs (``hyp
 ``augmentation``, ``robustness_eval``) and for the per-method options (``method_seeds``,
 ``method_hyperparams``), ``true`` for a switch. Options given on the command line after it
 override the file's, e.g. ``--methods ours --seeds 1`` to train one of its runs (a method's own
-options in the file hold for it; one given in both is refused).
+options in the file hold for it; a per-method option given for one method in both is refused).
 """
 
 from __future__ import annotations
@@ -650,6 +650,13 @@ def replace_generated(document: Path, section: str, generated: str) -> None:
     atomic_write_text(document, text)
 
 
+PER_METHOD_OPTIONS = ("method_seeds", "method_hyperparams")
+
+LOG_KEY = "log"
+"""An experiment file's key that is no option: how ``benchmarks/regenerate_results.py`` remakes the
+log's block (its ``records``, its ``trainings``, whether it ``rereads`` another block's runs)."""
+
+
 def experiment_arguments(parser: argparse.ArgumentParser, path: Path) -> list[str]:
     """The command-line arguments that the experiment file ``path`` stands for (``--experiment``).
 
@@ -705,13 +712,6 @@ def experiment_arguments(parser: argparse.ArgumentParser, path: Path) -> list[st
                 shape("one value")
             arguments += [flag, str(value)]
     return arguments
-
-
-PER_METHOD_OPTIONS = ("method_seeds", "method_hyperparams")
-
-LOG_KEY = "log"
-"""An experiment file's key that is no option: how ``benchmarks/regenerate_results.py`` remakes the
-log's block (its ``records``, its ``trainings``, whether it ``rereads`` another block's runs)."""
 
 
 def parse_arguments(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
