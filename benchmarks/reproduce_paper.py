@@ -1,32 +1,46 @@
-"""Regenerate the paper comparison of docs/LOG.md: train (or reuse), evaluate, tabulate, plot.
+"""Run an experiment of docs/LOG.md from its file: train (or reuse), evaluate, tabulate, plot.
 
-    python benchmarks/reproduce_paper.py                       # everything, from scratch if no runs exist
-    python benchmarks/reproduce_paper.py --experiment experiments/table3-recipe.yml --methods ours --seeds 1
-    python benchmarks/reproduce_paper.py --report-only         # tables and plots from the finished runs
-    python benchmarks/reproduce_paper.py --envs VisNav-Real-v0 --methods ours paac --seeds 1
-    python benchmarks/reproduce_paper.py --report-only --archive docs/results/runs/paper   # ... and keep the runs' records
-    python benchmarks/reproduce_paper.py --checkpoint-frames 100000 --checkpoint-eval 200 0.05   # ... and checkpoints
-    python benchmarks/reproduce_paper.py --hyperparams learning_rate_decay_frames:1e6   # a lever, in its own run labels
-    python benchmarks/reproduce_paper.py --method-hyperparams ours "aux_weights:{'attention_reconstruction': 0.1}"
-    python benchmarks/reproduce_paper.py --fine-tune tau0.1 1000000 --frames 300000 --gated-curriculum 0.1 0.1 0.8
-    python benchmarks/reproduce_paper.py --recipe --frames 5e6 --checkpoint-frames 250000 --checkpoint-eval 200 1  # the defaults
-    python benchmarks/reproduce_paper.py --fine-tune LONG-LABEL_SUFFIX 500000 --fine-tune-label section51 ...   # a chain's short name
+    python benchmarks/reproduce_paper.py --experiment experiments/table3-recipe.yml   # every run, then the report
+    python benchmarks/reproduce_paper.py --experiment experiments/table3-recipe.yml --methods ours --seeds 1   # one run
+    python benchmarks/reproduce_paper.py --experiment FILE --report-only      # tables and plots from the finished runs
+    python benchmarks/reproduce_paper.py --experiment FILE --report-only --archive docs/results/runs/NAME   # ... kept
+    python benchmarks/reproduce_paper.py --experiment FILE --report-only --log-root docs/results/runs/NAME  # ... reread
+
+An experiment is a YAML file (``experiments/``, the log's blocks under ``experiments/log/``): its
+methods, seeds, environments, budget, schedules, hyperparameters and evaluation, each a key
+(``python benchmarks/reproduce_paper.py --help`` lists them), e.g.::
+
+    section: recipe-5m            # the block of the results file it writes
+    log_root: runs/recipe
+    recipe: true                  # the default recipe (zoo_configs/), not the paper's configuration
+    envs: [VisNav-Real-v0]
+    methods: [paac, unreal, a2c_vn, ours]
+    seeds: [1, 2]
+    method_seeds: {paac: [1], unreal: [1]}
+    frames: 5.0e+6
+    checkpoint_frames: 250000
+    checkpoint_eval: [200, 1]     # EPISODES, TAU
+    method_hyperparams: {ours: {aux_weights: {attention_reconstruction: 0.1}}}
+
+The command line says how to run it, never what it is: ``--methods`` and ``--seeds`` pick runs of
+the file's, and ``--log-root``, ``--results``, ``--threads``, ``--report-only``, ``--archive``, ...
+(``--help``) replace the file's or add to them. A key given as a flag is refused, naming the key.
 
 Every run is ``sb3-aux train --method M --paper --env E -f LOG_ROOT/M --seed S -n FRAMES``: the paper's
-configuration (``zoo_configs/paper/``) that every section of the log (docs/LOG.md) before the default recipe started
-from, with the flags below over it; with ``--recipe``, ``sb3-aux train`` without ``--paper``: the
-default recipe (``zoo_configs/``), as one run (through
+configuration (``zoo_configs/paper/``) that every section of the log (docs/LOG.md) before the default
+recipe started from, with the experiment's keys over it; with ``recipe: true``, ``sb3-aux train``
+without ``--paper``: the default recipe (``zoo_configs/``), as one run (through
 :func:`sb3_aux.runs.train_or_load`, so a finished run with the same settings is reused and the
 notebooks read the same runs). Each finished run's model is evaluated on the fixed task list
-(``--eval-episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
+(``eval_episodes``, the paper's 1000; the houses on the held-out evaluation houses 0-99) and
 the episodes are cached beside the run (the reference agents' under LOG_ROOT/references/). The
 script then rewrites the part of docs/LOG.md between its markers (tables, frames to SR 0.8)
 and the figures under docs/results/; the prose around them is written by hand. ``--archive`` copies
 what the report read, all but the models, to a log root of its own (docs/results/runs/ is
 committed), from which ``--report-only`` regenerates the same block on any machine.
 
-With ``--checkpoint-frames`` every run also saves a checkpoint that often (rl-zoo3's ``--save-freq``;
-it does not change what is trained), and ``--checkpoint-eval EPISODES TAU`` evaluates each
+With ``checkpoint_frames`` every run also saves a checkpoint that often (rl-zoo3's ``--save-freq``;
+it does not change what is trained), and ``checkpoint_eval: [EPISODES, TAU]`` evaluates each
 checkpoint and final model at one fixed curriculum complexity TAU: the frames until a method
 reaches an SR there. Under a curriculum the training SR cannot show that, since each episode's
 difficulty moves with the curriculum (a success gate raises tau whenever the training SR reaches
@@ -34,14 +48,6 @@ its threshold). ``--read-checkpoints-alongside`` reads the checkpoints in a seco
 the runs train, on a core of their own, so that the report does not wait for them afterwards.
 ``--report-only --checkpoints-only`` makes a block of the checkpoint tables alone, for another
 reading (more episodes, another TAU) of runs that another block reports in full.
-
-``--experiment FILE`` reads an experiment from a YAML file (``experiments/``): its keys are these
-options' names with underscores (``log_root``, ``checkpoint_eval``, ``method_hyperparams``, ...),
-a list for an option of several values, a mapping for ``KEY:VALUE`` pairs (``hyperparams``,
-``augmentation``, ``robustness_eval``) and for the per-method options (``method_seeds``,
-``method_hyperparams``), ``true`` for a switch. Options given on the command line after it
-override the file's, e.g. ``--methods ours --seeds 1`` to train one of its runs (a method's own
-options in the file hold for it; a per-method option given for one method in both is refused).
 """
 
 from __future__ import annotations
@@ -53,9 +59,11 @@ import math
 import multiprocessing
 import re
 import sys
+import textwrap
 import time
 import zipfile
 from collections.abc import Callable, Mapping, Sequence
+from typing import NoReturn
 from pathlib import Path
 
 import matplotlib
@@ -194,7 +202,7 @@ def checkpoint_evaluations(run: runs.Run, n_episodes: int, seed: int, env_kwargs
 
 
 def checkpoint_env_kwargs(env_id: str, tau: float) -> dict:
-    """The environment of ``--checkpoint-eval``'s readings: the evaluation's, at complexity ``tau``."""
+    """The environment of ``checkpoint_eval``'s readings: the evaluation's, at complexity ``tau``."""
     return {**EVALUATION_ENV_KWARGS[env_id], "complexity": tau}
 
 
@@ -360,7 +368,7 @@ def evaluation_table(results: Mapping[str, NavigationMetrics | Sequence[Navigati
 def robustness_lines(trained: dict[str, list[runs.Run]], plan: runs.Plan, env_id: str,
                      overrides: Mapping[str, object]) -> list[str]:
     """Markdown: every final model evaluated as :func:`env_section` does, but with ``overrides`` over its
-    run's environment keywords (``--robustness-eval``): how it fares on what it was not trained on,
+    run's environment keywords (``robustness_eval``): how it fares on what it was not trained on,
     e.g. ``augment=True`` for a model trained on the images as stored."""
     env_kwargs = {**EVALUATION_ENV_KWARGS[env_id], **overrides}
     results = {runs.METHOD_TITLES[m]: [cached_evaluation(run, plan.eval_episodes, plan.eval_seed, env_kwargs, plan.eval_envs)
@@ -525,31 +533,31 @@ def method_overrides(methods: Sequence[str], every_run: Mapping[str, object],
     """
     unknown = sorted(set(by_method) - set(methods))
     if unknown:
-        raise ValueError(f"--method-hyperparams for {unknown}, which are not among --methods {list(methods)}: "
-                         "add them to --methods or drop their overrides")
+        raise ValueError(f"method_hyperparams for {unknown}, which are not among methods {list(methods)}: "
+                         "add them to methods or drop their entries")
     overrides = {}
     for method in methods:
         own = by_method.get(method, {})
         twice = sorted(set(own) & set(every_run))
         if twice:
-            raise ValueError(f"{twice} are given both by --hyperparams and by --method-hyperparams {method}: "
+            raise ValueError(f"{twice} are given both by hyperparams and by method_hyperparams' {method}: "
                              "give each key in one place")
         overrides[method] = {**every_run, **own}
         tasks = overrides[method].get("aux_tasks", method)
         if tasks not in (method, f"{LEGACY_PREFIX}{method}"):
-            raise ValueError(f"aux_tasks would replace the tasks of a method; --methods chooses them (aux_tasks:"
+            raise ValueError(f"aux_tasks would replace the tasks of a method; methods chooses them (aux_tasks: "
                              f"{LEGACY_PREFIX}{method} gives what the log's sections 1-71 trained as {method}), and "
-                             "\"aux_weights:{'depth_prediction': 0.2}\" changes weights of each method's own")
+                             "aux_weights: {depth_prediction: 0.2} changes weights of each method's own")
         try:
             if trains:
                 resolve_aux_tasks(tasks, overrides[method].get("aux_weights"), overrides[method].get("aux_options"))
         except ValueError as error:
-            raise ValueError(f"aux_weights or aux_options for --methods {method}: {error}") from None
+            raise ValueError(f"aux_weights or aux_options for {method}: {error}") from None
     return overrides
 
 
 def hyperparameter_label(overrides: dict) -> str:
-    """The run-label suffix of ``--hyperparams`` overrides, ``-<key><value>`` each in the given order
+    """The run-label suffix of ``hyperparams`` overrides, ``-<key><value>`` each in the given order
     (``{"learning_rate_decay_frames": 1e6}``: ``-learning_rate_decay_frames1e6``); a dict value gives
     ``_<key><value>`` per entry (``{"aux_weights": {"depth_prediction": 0.2}}``:
     ``-aux_weights_depth_prediction0.2``) and a range ``<low>to<high>``."""
@@ -594,22 +602,22 @@ def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
 
 def pretrained_runs(log_root: Path, label: str, env_id: str, frames: int, seeds: Sequence[int]) -> list[runs.Run]:
     """For each seed, the finished run of ``label`` on ``env_id`` with a budget of ``frames`` (the
-    latest where several are): the models that ``--fine-tune`` continues.
+    latest where several are): the models that ``fine_tune`` continues.
 
     :raises ValueError: naming the seeds that have none, and how to train them.
     """
     found = {run.seed: run for run in runs.find_runs(log_root, label, env_id) if run.frames == frames and run.finished}
     missing = [seed for seed in seeds if seed not in found]
     if missing:
-        raise ValueError(f"--fine-tune: {log_root / label} holds no finished {env_id} run of {frames:,} frames with "
+        raise ValueError(f"fine_tune: {log_root / label} holds no finished {env_id} run of {frames:,} frames with "
                          f"seed {', '.join(map(str, missing))}; train it first (reproduce_paper.py with its own "
-                         "flags and --log-root), or name another LABEL_SUFFIX or FRAMES")
+                         "experiment file and log root), or name another LABEL_SUFFIX or FRAMES")
     return [found[seed] for seed in seeds]
 
 
 def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Sequence[runs.Run]) -> None:
     """Check that the runs already labelled ``label`` fine-tune runs of ``sources``' label and budget
-    (under ``--fine-tune-label`` the label no longer says which), so a report never pools two sources.
+    (under ``fine_tune_label`` the label no longer says which), so a report never pools two sources.
 
     :raises ValueError: naming such a run, its source, and the way out.
     """
@@ -618,9 +626,9 @@ def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Seque
         agent = run.trained_agent
         source = runs.Run.load(agent.parent) if agent is not None and agent.parent.is_dir() else None
         if source is None or (source.label, source.frames) not in wanted:
-            raise ValueError(f"--fine-tune: {run.path} fine-tunes {agent or 'no model'}, not a run of "
+            raise ValueError(f"fine_tune: {run.path} fine-tunes {agent or 'no model'}, not a run of "
                              f"{log_root / sources[0].label} with {sources[0].frames:,} frames; give another "
-                             "--fine-tune-label")
+                             "fine_tune_label")
 
 
 def block_markers(section: str) -> tuple[str, str]:
@@ -650,37 +658,68 @@ def replace_generated(document: Path, section: str, generated: str) -> None:
     atomic_write_text(document, text)
 
 
-PER_METHOD_OPTIONS = ("method_seeds", "method_hyperparams")
+PER_METHOD_KEYS = ("method_seeds", "method_hyperparams")
+RUN_DEFAULTS = {"methods": list(runs.METHOD_TITLES), "seeds": [1, 2], "log_root": Path("runs/paper"),
+                "results": Path("docs/LOG.md"), "threads": 1}
+"""The run options of an experiment whose file and command line leave them out."""
 
 LOG_KEY = "log"
 """An experiment file's key that is no option: how ``benchmarks/regenerate_results.py`` remakes the
 log's block (its ``records``, its ``trainings``, whether it ``rereads`` another block's runs)."""
 
 
-def experiment_arguments(parser: argparse.ArgumentParser, path: Path) -> list[str]:
-    """The command-line arguments that the experiment file ``path`` stands for (``--experiment``).
+class UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key given twice in one mapping (PyYAML keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        keys = [self.construct_object(key, deep=True) for key, _ in node.value]
+        twice = sorted({str(key) for key in keys if keys.count(key) > 1})
+        if twice:
+            raise yaml.constructor.ConstructorError(None, None, f"{twice} given twice in one mapping", node.start_mark)
+        return super().construct_mapping(node, deep)
+
+
+class ExperimentKeysParser(argparse.ArgumentParser):
+    """Parses an experiment file's keys, as the flags that :func:`experiment_arguments` makes of them;
+    its errors name the file and the keys, not those flags."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__(prog="reproduce_paper.py", add_help=False)
+        self.path = path
+        add_run_options(self)
+        add_experiment_keys(self)
+        self.set_defaults(**RUN_DEFAULTS)
+
+    def error(self, message: str) -> NoReturn:
+        keys = {action.option_strings[0]: action.dest for action in self._actions if action.option_strings}
+        message = re.sub(r"--[a-z][a-z-]*", lambda flag: keys.get(flag.group(0), flag.group(0)), message)
+        super().error(f"--experiment {self.path}: {message.replace('argument ', 'key ')}")
+
+
+def experiment_arguments(parser: ExperimentKeysParser) -> list[str]:
+    """The flags of ``parser``'s experiment file, for ``parser`` to parse.
 
     :raises SystemExit: through ``parser.error``, naming the file and the key, for a file that is no
-        YAML mapping, a key that is no option, or a value of the wrong shape for its option
+        YAML mapping, a key that is no option, or a value of the wrong shape for its key
     """
     try:
-        experiment = yaml.safe_load(path.read_text())
+        experiment = yaml.load(parser.path.read_text(), Loader=UniqueKeyLoader)
     except (OSError, yaml.YAMLError) as error:
-        parser.error(f"--experiment {path}: cannot be read as YAML ({error})")
+        parser.error(f"cannot be read as YAML ({error})")
     if not isinstance(experiment, dict):
-        parser.error(f"--experiment {path}: an experiment is a YAML mapping of options, got {type(experiment).__name__}")
-    options = {action.dest: action for action in parser._actions if action.option_strings and action.dest != "help"}
+        parser.error(f"an experiment is a YAML mapping of its keys, got {type(experiment).__name__}")
+    options = {action.dest: action for action in parser._actions if action.option_strings}
     arguments: list[str] = []
     for key, value in experiment.items():
         if key == LOG_KEY:
             continue
         action = options.get(key)
-        if action is None or key == "experiment":
-            parser.error(f"--experiment {path}: {key!r} is no option; the keys are {sorted(set(options) - {'experiment'})}")
+        if action is None:
+            parser.error(f"{key!r} is no key of an experiment; the keys are {sorted(options)}")
         flag = action.option_strings[0]
 
-        def shape(expected: str) -> None:
-            parser.error(f"--experiment {path}: {key} takes {expected}, got {value!r}")
+        def shape(expected: str) -> NoReturn:
+            parser.error(f"{key} takes {expected}, got {value!r}")
 
         if isinstance(action, argparse._StoreTrueAction):
             if not isinstance(value, bool):
@@ -715,45 +754,93 @@ def experiment_arguments(parser: argparse.ArgumentParser, path: Path) -> list[st
 
 
 def parse_arguments(parser: argparse.ArgumentParser, argv: Sequence[str]) -> argparse.Namespace:
-    """``argv`` parsed after the arguments of its ``--experiment`` file, so that the command line's
-    override them. The file's per-method options (``method_seeds``, ``method_hyperparams``) hold for
-    the methods that the command line keeps (``--methods ours`` trains Ours' runs with Ours' settings),
-    and ``--seeds`` on the command line replaces the file's seeds, ``method_seeds`` too; given on the
-    command line for a method it leaves out, they are refused as without a file. The file's
-    :data:`LOG_KEY` is regenerate_results.py's, not an option."""
-    finder = argparse.ArgumentParser(add_help=False)
-    finder.add_argument("--experiment", type=Path)
-    experiment = finder.parse_known_args(argv)[0].experiment
-    if experiment is None:
-        return parser.parse_args(argv)
-    args = parser.parse_args([*experiment_arguments(parser, experiment), *argv])
+    """The experiment of ``argv``'s ``--experiment`` file, with the run options that ``argv`` gives
+    over the file's. ``--methods`` and ``--seeds`` pick runs of the experiment: methods among its
+    ``methods``, seeds among each picked method's (its ``method_seeds``, else ``seeds``); a picked
+    method keeps its own ``method_hyperparams``. The file's :data:`LOG_KEY` is
+    regenerate_results.py's, not a key of the experiment.
+
+    :raises SystemExit: through ``parser.error``, for a key of the experiment given as a flag (it
+        names the key to set in the file), or a method or seed that the experiment does not have
+    """
+    keys = {action.dest for action in ExperimentKeysParser(Path())._actions} - {
+        action.dest for action in parser._actions}
+    for argument in argv:
+        key = argument.removeprefix("--").split("=", 1)[0].replace("-", "_")
+        if argument.startswith("--") and key in keys:
+            parser.error(f"{argument.split('=', 1)[0]} describes the experiment: set its key {key} in the "
+                         "--experiment file (experiments/*.yml); the command line gives run options only")
     command_line = parser.parse_args(argv)
-    for option in PER_METHOD_OPTIONS:
-        setattr(args, option, {method: values for method, values in getattr(args, option).items()
-                               if method in args.methods or method in getattr(command_line, option)})
-    if "--seeds" in argv:  # the command line picks the seeds: the file's per-method seeds give way
-        args.method_seeds = command_line.method_seeds
+    keys_parser = ExperimentKeysParser(command_line.experiment)
+    args = keys_parser.parse_args(experiment_arguments(keys_parser))
+    for key in PER_METHOD_KEYS:
+        unknown = sorted(set(getattr(args, key)) - set(args.methods))
+        if unknown:
+            keys_parser.error(f"{key} for {unknown}, which are not among its methods {args.methods}: add them to "
+                              "methods or drop their entries")
+    picked = getattr(command_line, "methods", args.methods)
+    unknown = [method for method in picked if method not in args.methods]
+    if unknown:
+        parser.error(f"--methods {' '.join(unknown)}: not among the methods of {command_line.experiment} "
+                     f"({' '.join(args.methods)}); add them to its methods to train them")
+    if hasattr(command_line, "seeds"):
+        for method in picked:
+            own = args.method_seeds.get(method, tuple(args.seeds))
+            unknown = [seed for seed in command_line.seeds if seed not in own]
+            if unknown:
+                parser.error(f"--seeds {' '.join(map(str, unknown))}: {method}'s seeds in {command_line.experiment} "
+                             f"are {' '.join(map(str, own))}; add the seed to the file to train it")
+        args.method_seeds = {}  # the picked seeds, for every picked method
+    args.method_hyperparams = {method: own for method, own in args.method_hyperparams.items() if method in picked}
+    args.method_seeds = {method: own for method, own in args.method_seeds.items() if method in picked}
+    vars(args).update(vars(command_line))
     return args
 
 
-def argument_parser() -> argparse.ArgumentParser:
-    """The options of a run of this script (an ``--experiment`` file's keys are their names)."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--experiment", type=Path, metavar="FILE",
-                        help="an experiment's options from a YAML file (experiments/); options given after it override them")
-    parser.add_argument("--log-root", type=Path, default=Path("runs/paper"))
-    parser.add_argument("--envs", nargs="+", default=list(FRAMES), choices=list(FRAMES))
-    parser.add_argument("--methods", nargs="+", default=list(runs.METHOD_TITLES), choices=list(runs.METHOD_TITLES))
-    parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2])
+def add_run_options(parser: argparse.ArgumentParser) -> None:
+    """The options of how an experiment is run (given on the command line, or in its file)."""
+    parser.add_argument("--methods", nargs="+", choices=list(runs.METHOD_TITLES),
+                        help="train or report these methods of the experiment (default: its methods)")
+    parser.add_argument("--seeds", nargs="+", type=int,
+                        help="train or report these seeds of the experiment (default: its seeds)")
+    parser.add_argument("--log-root", type=Path,
+                        help="where the runs are trained and found (default: the experiment's log_root)")
+    parser.add_argument("--results", type=Path,
+                        help="the file whose block the report rewrites, its figures in results/ beside it "
+                             "(default: the experiment's results, else docs/LOG.md)")
+    parser.add_argument("--threads", type=int,
+                        help="torch threads (training: rl-zoo3 --num-threads; evaluation; default 1)")
+    parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
+    parser.add_argument("--checkpoints-only", action="store_true",
+                        help="with --report-only, for an experiment with checkpoint_eval: the block lists the runs "
+                             "and their checkpoint tables (and robustness_eval's) without the main tables and "
+                             "figures: another reading of runs whose own block reports them in full")
+    parser.add_argument("--include-stopped", action="store_true",
+                        help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
+    parser.add_argument("--archive", type=Path,
+                        help="also copy every reported run, all but its model (sb3_aux.runs.archive_run), and the "
+                             "reference episodes to this log root, which --report-only reads (runs/ is git-ignored "
+                             "and lives only on its machine)")
+    parser.add_argument("--read-checkpoints-alongside", action="store_true",
+                        help="for an experiment with checkpoint_frames and checkpoint_eval, a second process reads "
+                             "each checkpoint as training saves it (it takes a core), so the report need not read "
+                             "them all after training")
+
+
+def add_experiment_keys(parser: argparse.ArgumentParser) -> None:
+    """The keys of an experiment file, as flags (``experiment_arguments`` makes them of the file)."""
+    parser.add_argument("--section", default="paper", help="name of the generated block in the results file")
+    parser.add_argument("--envs", nargs="+", default=list(FRAMES), choices=list(FRAMES),
+                        help=f"the environments, each trained and reported on its own (default: {', '.join(FRAMES)})")
     parser.add_argument("--method-seeds", nargs="+", action=MethodSeedsAction, default={}, metavar="METHOD SEED",
-                        help="one method's seeds instead of --seeds (repeat it per method), e.g. ours 1: a block "
-                             "that reports fewer seeds of one method than its log root holds")
+                        help="one method's seeds instead of seeds, e.g. {ours: [1]}: a block that reports fewer "
+                             "seeds of one method than its log root holds")
     parser.add_argument("--frames", type=float, help="frames per run (default: 1e6 on either environment)")
     parser.add_argument("--recipe", action="store_true",
                         help="train the default recipe (zoo_configs/<method>.yml: sb3-aux train without --paper) "
-                             "rather than the paper's configuration; runs are labelled <method>-recipe... The flags "
-                             "that schedule what the recipe schedules itself (--curriculum, --gated-curriculum, "
-                             "--fine-tune) are refused with it")
+                             "rather than the paper's configuration; runs are labelled <method>-recipe... The keys "
+                             "that schedule what the recipe schedules itself (curriculum, gated_curriculum, "
+                             "fine_tune) are refused with it")
     parser.add_argument("--curriculum", nargs=2, type=float, metavar=("START", "HOLD_FRAMES"),
                         help="curriculum of every environment given: tau held at START for HOLD_FRAMES, then linear "
                              "to 1 at the end (the files': VisNav-Real-v0 0.3 rising from the start, the houses none); "
@@ -781,39 +868,40 @@ def argument_parser() -> argparse.ArgumentParser:
                              "evaluation; runs are labelled <method>...-noaug")
     parser.add_argument("--augmentation", nargs="+", action=AugmentationAction, default={}, metavar="KEY:VALUE",
                         help="VisNav-Real-v0 only: ranges of the augmentation, for training and evaluation (fields of "
-                             "sb3_aux.envs.augmentation.AugmentationConfig, e.g. max_crop:0.05 for a crop of at most "
-                             "5%% per side; the rest keep A2C-VN's); runs are labelled <method>...-aug_<field><value>")
+                             "sb3_aux.envs.augmentation.AugmentationConfig, e.g. {max_crop: 0.05} for a crop of at "
+                             "most 5%% per side; the rest keep A2C-VN's); runs are labelled <method>...-aug_<field><value>")
     parser.add_argument("--learning-starts", type=int, default=0,
                         help="frames collected before the first update (AuxA2C learning_starts; A2C-VN: 32000); "
                              "runs are labelled <method>...-warm<N>")
     parser.add_argument("--fine-tune", nargs=2, metavar=("LABEL_SUFFIX", "FRAMES"),
                         help="each run continues (rl-zoo3 -i) the final model of the finished run of its method and "
-                             "seed labelled <method>-LABEL_SUFFIX (\"\": <method>) under --log-root with FRAMES "
-                             "frames (e.g. tau0.1-wrong0-distinct-noaug 1000000); --frames then counts the new frames "
-                             "only, and the policy and its aux tasks are the model's. Runs are labelled "
+                             "seed labelled <method>-LABEL_SUFFIX (\"\": <method>) under the log root with FRAMES "
+                             "frames (e.g. [tau0.1-wrong0-distinct-noaug, 1000000]); frames then counts the new "
+                             "frames only, and the policy and its aux tasks are the model's. Runs are labelled "
                              "<method>...-from_<LABEL_SUFFIX>_<FRAMES>")
     parser.add_argument("--fine-tune-label", metavar="NAME",
-                        help="with --fine-tune, label the runs <method>...-from_NAME rather than "
+                        help="with fine_tune, label the runs <method>...-from_NAME rather than "
                              "-from_<LABEL_SUFFIX>_<FRAMES>, whose chains of fine-tunes outgrow the 255-character limit "
                              "on a folder name; each run's args.yml still names its source model (trained_agent), and "
                              "a NAME whose runs fine-tune other runs is refused")
     parser.add_argument("--hyperparams", nargs="+", action=HyperparamsAction, default={}, metavar="KEY:VALUE",
                         help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
-                             "learning_rate_decay_frames:1e6 ent_coef:0.01); runs are labelled "
+                             "{learning_rate_decay_frames: 1.0e+6, ent_coef: 0.01}); runs are labelled "
                              "<method>...-<KEY><VALUE> each")
     parser.add_argument("--method-hyperparams", nargs="+", action=MethodHyperparamsAction, default={},
                         metavar="METHOD KEY:VALUE",
-                        help="hyperparameters of one method's runs, after --hyperparams' (repeat it per method), "
-                             "e.g. ours \"aux_weights:{'attention_reconstruction': 0.1}\"; labelled as "
-                             "--hyperparams are, after them")
-    parser.add_argument("--eval-episodes", type=int, default=1000)
+                        help="hyperparameters of one method's runs, after hyperparams', e.g. "
+                             "{ours: {aux_weights: {attention_reconstruction: 0.1}}}; labelled as hyperparams are, "
+                             "after them")
+    parser.add_argument("--eval-episodes", type=int, default=1000,
+                        help="episodes of the fixed task list that every final model is evaluated on (the paper's 1000)")
     parser.add_argument("--eval-envs", type=int, default=16, help="environments evaluated at once (batched predictions)")
     parser.add_argument("--late-frames", type=int, default=200_000,
                         help="the training SR table averages the episodes of each run's last LATE_FRAMES frames")
     parser.add_argument("--success-thresholds", nargs="+", type=float, default=list(SUCCESS_THRESHOLDS),
                         help="tabulate the frames until the training SR first reaches each (default: the paper's 0.8)")
     parser.add_argument("--threshold-window", type=int, default=None,
-                        help="training episodes averaged for --success-thresholds (default: the curves' 100, "
+                        help="training episodes averaged for success_thresholds (default: the curves' 100, "
                              "SB3's rollout/success_rate)")
     parser.add_argument("--checkpoint-frames", type=int,
                         help="every run also saves a checkpoint every CHECKPOINT_FRAMES frames (rl-zoo3 --save-freq; "
@@ -821,82 +909,79 @@ def argument_parser() -> argparse.ArgumentParser:
     parser.add_argument("--checkpoint-eval", nargs=2, type=float, metavar=("EPISODES", "TAU"),
                         help="evaluate every checkpoint and final model on EPISODES episodes of the fixed task list at "
                              "curriculum complexity TAU, and tabulate the frames until that SR first reaches each "
-                             "--success-thresholds")
+                             "of success_thresholds")
     parser.add_argument("--late-readings", type=int, default=4,
-                        help="with --checkpoint-eval, also tabulate each run's mean SR over its last LATE_READINGS "
+                        help="with checkpoint_eval, also tabulate each run's mean SR over its last LATE_READINGS "
                              "readings (its final model and the checkpoints before it; default 4)")
-    parser.add_argument("--read-checkpoints-alongside", action="store_true",
-                        help="with --checkpoint-frames and --checkpoint-eval, a second process reads each checkpoint "
-                             "as training saves it (it takes a core), so the report need not read them all after "
-                             "training")
     parser.add_argument("--robustness-eval", nargs="+", action=EnvKwargsAction, default={}, metavar="KEY:VALUE",
                         help="also evaluate every final model as the main table does, with these environment keywords "
-                             "over its run's own (e.g. augment:True: models trained on the images as stored, on "
+                             "over its run's own (e.g. {augment: true}: models trained on the images as stored, on "
                              "A2C-VN's augmented images); cached beside the run and tabulated")
-    parser.add_argument("--report-only", action="store_true", help="no training: report the finished runs found")
-    parser.add_argument("--checkpoints-only", action="store_true",
-                        help="with --report-only and --checkpoint-eval, the block lists the runs and their checkpoint "
-                             "tables (and --robustness-eval's) without the main tables and figures: another reading of "
-                             "runs whose own block reports them in full")
-    parser.add_argument("--include-stopped", action="store_true",
-                        help="with --report-only, also report runs stopped early (Ctrl-C saves their model)")
-    parser.add_argument("--archive", type=Path,
-                        help="also copy every reported run, all but its model (sb3_aux.runs.archive_run), and the "
-                             "reference episodes to this log root, which --report-only reads (runs/ is git-ignored "
-                             "and lives only on its machine)")
-    parser.add_argument("--section", default="paper", help="name of the generated block in the results file")
-    parser.add_argument("--results", type=Path, default=Path("docs/LOG.md"))
-    parser.add_argument("--threads", type=int, default=1,
-                        help="torch threads (training: rl-zoo3 --num-threads; evaluation)")
+
+
+def argument_parser() -> argparse.ArgumentParser:
+    """The command line: an experiment file and the options of how to run it. Its other keys
+    (:func:`add_experiment_keys`) are the file's alone."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter,
+                                     argument_default=argparse.SUPPRESS)  # what is not given is the file's
+    parser.add_argument("--experiment", type=Path, metavar="FILE", required=True,
+                        help="the experiment, a YAML file of the keys below and of these options (experiments/)")
+    add_run_options(parser)
+    run_options = {action.dest for action in parser._actions}
+    parser.epilog = "the other keys of an experiment file:\n" + "\n".join(
+        textwrap.fill(action.help.replace("%%", "%"), width=100, initial_indent=f"  {action.dest}: ",
+                      subsequent_indent=" " * 6) for action in ExperimentKeysParser(Path())._actions
+        if action.option_strings and action.dest not in run_options)
     return parser
 
 
 def main() -> None:
     parser = argument_parser()
     args = parse_arguments(parser, sys.argv[1:])
+    refuse = ExperimentKeysParser(args.experiment).error  # a key's value: the file's to change
     if not all(0 < threshold <= 1 for threshold in args.success_thresholds):
-        parser.error(f"--success-thresholds are success rates in (0, 1], got {args.success_thresholds}")
+        refuse(f"success_thresholds are success rates in (0, 1], got {args.success_thresholds}")
     if args.threshold_window is not None and args.threshold_window < 1:
-        parser.error(f"--threshold-window is a number of episodes, at least 1; got {args.threshold_window}")
+        refuse(f"threshold_window is a number of episodes, at least 1; got {args.threshold_window}")
     if args.checkpoint_frames is not None and args.checkpoint_frames < 1:
-        parser.error(f"--checkpoint-frames is a number of frames, at least 1; got {args.checkpoint_frames}")
+        refuse(f"checkpoint_frames is a number of frames, at least 1; got {args.checkpoint_frames}")
     if args.checkpoint_eval and not (args.checkpoint_eval[0] >= 1 and args.checkpoint_eval[0].is_integer()
                                      and 0 <= args.checkpoint_eval[1] <= 1):
-        parser.error(f"--checkpoint-eval is EPISODES (a whole number, at least 1) and TAU (in [0, 1]); "
+        refuse(f"checkpoint_eval is [EPISODES, TAU]: EPISODES a whole number, at least 1, and TAU in [0, 1]; "
                      f"got {args.checkpoint_eval}")
     if args.late_readings < 1:
-        parser.error(f"--late-readings is a number of readings to average, at least 1; got {args.late_readings}")
+        refuse(f"late_readings is a number of readings to average, at least 1; got {args.late_readings}")
     if args.read_checkpoints_alongside and not (args.checkpoint_frames and args.checkpoint_eval and not args.report_only):
-        parser.error("--read-checkpoints-alongside reads the checkpoints of runs being trained: give it with "
-                     "--checkpoint-frames and --checkpoint-eval, without --report-only")
+        parser.error("--read-checkpoints-alongside reads the checkpoints of runs being trained: give it for an "
+                     "experiment with checkpoint_frames and checkpoint_eval, without --report-only")
     if args.resolution is not None and (args.resolution < MIN_RESOLUTION or args.resolution % TARGET_POOLING):
-        parser.error(f"--resolution must be a multiple of {TARGET_POOLING} (the pooling of the regression targets) "
+        refuse(f"resolution must be a multiple of {TARGET_POOLING} (the pooling of the regression targets) "
                      f"and at least {MIN_RESOLUTION} (the policy's convolutions); got {args.resolution}")
-    for flag, reward, check in (("--wrong-terminate-reward", args.wrong_terminate_reward, check_wrong_terminate_reward),
-                                ("--collision-reward", args.collision_reward, check_collision_reward)):
+    for reward, check in ((args.wrong_terminate_reward, check_wrong_terminate_reward),
+                          (args.collision_reward, check_collision_reward)):
         try:
             if reward is not None:
                 check(reward)
-        except ValueError as error:
-            parser.error(f"{flag}: {error}")
+        except ValueError as error:  # it names the key
+            refuse(str(error))
     for env_id in args.envs:
         keywords = env_keywords(env_id)
         unknown = sorted(set(args.robustness_eval) - keywords)
         if unknown:
-            parser.error(f"--robustness-eval: {env_id} takes no {unknown}; its keywords are {sorted(keywords)}")
+            refuse(f"robustness_eval: {env_id} takes no {unknown}; its keywords are {sorted(keywords)}")
     if args.checkpoints_only and not (args.report_only and args.checkpoint_eval):
-        parser.error("--checkpoints-only reports the checkpoint readings of finished runs: give it with --report-only "
-                     "and --checkpoint-eval")
+        parser.error("--checkpoints-only reports the checkpoint readings of finished runs: give it with --report-only, "
+                     "for an experiment with checkpoint_eval")
     if args.archive and args.include_stopped:
         parser.error("--archive keeps finished runs only (sb3_aux.runs.archive_run); "
                      "drop --include-stopped")
     th.set_num_threads(args.threads)
 
-    chain = [flag for flag, given in (("--curriculum", args.curriculum), ("--gated-curriculum", args.gated_curriculum),
-                                      ("--fine-tune", args.fine_tune)) if given]
+    chain = [key for key, given in (("curriculum", args.curriculum), ("gated_curriculum", args.gated_curriculum),
+                                    ("fine_tune", args.fine_tune)) if given]
     if args.recipe and chain:
-        parser.error(f"--recipe trains the default recipe as one run, whose curriculum is its own: drop {', '.join(chain)} "
-                     "(or change the recipe's curriculum with --hyperparams \"curriculum:{...}\")")
+        refuse(f"recipe trains the default recipe as one run, whose curriculum is its own: drop {', '.join(chain)} "
+               "(or change the recipe's curriculum with hyperparams: {curriculum: ...})")
 
     figures = args.results.parent / "results"
     figures.mkdir(parents=True, exist_ok=True)
@@ -908,7 +993,7 @@ def main() -> None:
         label_suffix = f"-tau{start:g}"
     if args.gated_curriculum:
         if args.curriculum:
-            parser.error("--curriculum and --gated-curriculum are two curricula: give one")
+            refuse("curriculum and gated_curriculum are two curricula: give one")
         start, step, threshold = args.gated_curriculum
         gate = {"start": start, "step": step, "threshold": threshold, "verbose": 1}  # train.log lists the rises
         hyperparams["callback"] = [{"sb3_aux.common.callbacks.SuccessGatedCurriculumCallback": gate}]
@@ -921,35 +1006,32 @@ def main() -> None:
     if args.fine_tune:
         source_suffix, source_frames = args.fine_tune
         if not source_frames.isdigit() or int(source_frames) < 1:
-            parser.error(f"--fine-tune takes the source runs' label without their method and its dash, then their "
-                         f"frames as a whole number (tau0.1-wrong0-distinct-noaug 1000000); got {args.fine_tune}")
+            refuse(f"fine_tune is the source runs' label without their method and its dash, then their frames as a "
+                   f"whole number ([tau0.1-wrong0-distinct-noaug, 1000000]); got {args.fine_tune}")
     if args.fine_tune_label is not None and not (args.fine_tune and re.fullmatch(r"[\w.-]+", args.fine_tune_label)):
-        parser.error(f"--fine-tune-label names the runs of --fine-tune with letters, digits, '.', '_' and '-' "
-                     f"(e.g. section51); got {args.fine_tune_label!r}{'' if args.fine_tune else ' without --fine-tune'}")
-    unknown = sorted(set(args.method_seeds) - set(args.methods))
-    if unknown:
-        parser.error(f"--method-seeds for {unknown}, which are not among --methods {args.methods}")
+        refuse(f"fine_tune_label names the runs of fine_tune with letters, digits, '.', '_' and '-' "
+               f"(e.g. section51); got {args.fine_tune_label!r}{'' if args.fine_tune else ' without fine_tune'}")
     seeds = {method: args.method_seeds.get(method, tuple(args.seeds)) for method in args.methods}
     try:  # before any run trains, not when a later method's run starts
         overrides = method_overrides(args.methods, args.hyperparams, args.method_hyperparams, trains=not args.report_only)
     except ValueError as error:
-        parser.error(str(error))
+        refuse(str(error))
     taken = sorted({key for own in overrides.values() for key in own} & set(hyperparams))
     if taken:
-        parser.error(f"{taken} are set by --curriculum, --gated-curriculum, --learning-starts or --collision-reward: "
-                     "give them there, not in --hyperparams or --method-hyperparams")
-    dataset_only = {"--distinct-goals": (args.distinct_goals, "goals"),
-                    "--no-augmentation": (args.no_augmentation, "stored images (the houses render theirs unaugmented)"),
-                    "--augmentation": (args.augmentation, "augmented images (the houses render theirs unaugmented)")}
-    for flag, (given, what) in dataset_only.items():
+        refuse(f"{taken} are set by curriculum, gated_curriculum, learning_starts or collision_reward: "
+               "give them there, not in hyperparams or method_hyperparams")
+    dataset_only = {"distinct_goals": (args.distinct_goals, "goals"),
+                    "no_augmentation": (args.no_augmentation, "stored images (the houses render theirs unaugmented)"),
+                    "augmentation": (args.augmentation, "augmented images (the houses render theirs unaugmented)")}
+    for key, (given, what) in dataset_only.items():
         if given and set(args.envs) != {"VisNav-Real-v0"}:
-            parser.error(f"{flag} is an option of VisNav-Real-v0's {what}: give --envs VisNav-Real-v0 alone")
+            refuse(f"{key} is an option of VisNav-Real-v0's {what}: give envs: [VisNav-Real-v0] alone")
     if args.augmentation and args.no_augmentation:
-        parser.error("--augmentation sets the ranges of augmented images and --no-augmentation shows none: give one")
+        refuse("augmentation sets the ranges of augmented images and no_augmentation shows none: give one")
     try:
         AugmentationConfig.from_fields(args.augmentation)
     except ValueError as error:
-        parser.error(f"--augmentation: {error}")
+        refuse(f"augmentation: {error}")
     env_kwargs, env_suffix = env_settings(args.wrong_terminate_reward, args.resolution, args.distinct_goals,
                                           augment=not args.no_augmentation, augmentation=args.augmentation,
                                           collision_reward=args.collision_reward)
@@ -960,8 +1042,8 @@ def main() -> None:
               for method, own in overrides.items()}
     too_long = [label for label in labels.values() if len(label) > MAX_LABEL_LENGTH]
     if too_long:
-        parser.error(f"the run label {too_long[0]} has {len(too_long[0])} characters, over the {MAX_LABEL_LENGTH} of "
-                     "a folder name; name the runs of --fine-tune with --fine-tune-label")
+        refuse(f"the run label {too_long[0]} has {len(too_long[0])} characters, over the {MAX_LABEL_LENGTH} of "
+               "a folder name; name the runs of fine_tune with fine_tune_label")
     checkpoint_args = ("--save-freq", str(args.checkpoint_frames)) if args.checkpoint_frames else ()
     plans = {env_id: runs.Plan(log_root=args.log_root, seeds=tuple(args.seeds), frames=int(args.frames or FRAMES[env_id]),
                                hyperparams=hyperparams, env_kwargs=env_kwargs, eval_episodes=args.eval_episodes,

@@ -1,15 +1,17 @@
-"""Experiments as files (experiments/*.yml): reproduce_paper.py --experiment reads the same options
-as its flags, the command line picks runs of them, and a bad file is refused by name."""
+"""Experiments as files (experiments/*.yml): reproduce_paper.py --experiment reads its keys, the
+command line picks runs of them and says how to run them, and a bad file or a key given as a flag
+is refused by name."""
 
 from __future__ import annotations
 
 import importlib.util
-import shlex
+import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+ABLATION = ROOT / "experiments" / "log" / "71-fidelity-ablation.yml"
 
 
 @pytest.fixture(scope="module")
@@ -20,59 +22,87 @@ def reproduce_paper():
     return module
 
 
-def parsed(reproduce_paper, arguments: list[str]):
+@pytest.fixture(scope="module")
+def regenerate_results():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        import regenerate_results
+    finally:
+        sys.path.remove(str(ROOT / "benchmarks"))
+    return regenerate_results
+
+
+def parsed(reproduce_paper, arguments: list[str]) -> dict:
     return vars(reproduce_paper.parse_arguments(reproduce_paper.argument_parser(), arguments))
 
 
-ABLATION_FLAGS = """--log-root runs/fidelity --envs VisNav-Real-v0 --methods ours ours_no_att ours_no_att_dyn
-    --seeds 1 2 3 4 5 --frames 1000000 --curriculum 0.1 1000000 --wrong-terminate-reward 0 --distinct-goals
-    --no-augmentation --late-frames 100000 --success-thresholds 0.8 0.5 0.3 --threshold-window 500
-    --checkpoint-frames 100000 --checkpoint-eval 200 0.1 --method-hyperparams ours
-    "aux_options:{'attention_reconstruction': {'reduction': 'mean'}}" gradient_share_interval:100
-    --section fidelity-ablation --threads 1"""
-"""What docs/LOG.md section 73's runs were trained with (runs/logs' lanes), as flags."""
-
-RECIPE_FLAGS = """--recipe --log-root runs/recipe --envs VisNav-Real-v0 --methods paac unreal a2c_vn ours --seeds 1 2
-    --method-seeds paac 1 --method-seeds unreal 1 --frames 5e6 --checkpoint-frames 250000
-    --checkpoint-eval 200 1 --threads 1 --section recipe-5m"""
+def test_the_recipe_file_holds_what_its_runs_train(reproduce_paper):
+    """Issue 53's 5M-frame runs train from this file: its keys are their settings (and run labels)."""
+    recipe = parsed(reproduce_paper, ["--experiment", str(ROOT / "experiments" / "table3-recipe.yml")])
+    assert {key: recipe[key] for key in ("section", "log_root", "recipe", "envs", "methods", "seeds", "method_seeds",
+                                          "frames", "checkpoint_frames", "checkpoint_eval", "threads")} == {
+        "section": "recipe-5m", "log_root": Path("runs/recipe"), "recipe": True, "envs": ["VisNav-Real-v0"],
+        "methods": ["paac", "unreal", "a2c_vn", "ours"], "seeds": [1, 2], "method_seeds": {"paac": (1,), "unreal": (1,)},
+        "frames": 5e6, "checkpoint_frames": 250_000, "checkpoint_eval": [200.0, 1.0], "threads": 1}
+    assert recipe["hyperparams"] == recipe["method_hyperparams"] == {} and recipe["curriculum"] is None
 
 
-@pytest.mark.parametrize("name, flags", [("log/71-fidelity-ablation", ABLATION_FLAGS), ("table3-recipe", RECIPE_FLAGS)])
-def test_an_experiment_file_reads_as_its_flags(reproduce_paper, name, flags):
-    path = ROOT / "experiments" / f"{name}.yml"
-    from_file = parsed(reproduce_paper, ["--experiment", str(path)])
-    from_flags = parsed(reproduce_paper, shlex.split(flags))
-    assert {key: value for key, value in from_file.items() if key != "experiment"} == \
-        {key: value for key, value in from_flags.items() if key != "experiment"}
-
-
-def test_the_command_line_picks_runs_of_the_file_and_keeps_their_own_settings(reproduce_paper, monkeypatch, capsys):
-    path = str(ROOT / "experiments" / "log" / "71-fidelity-ablation.yml")
-    ours = parsed(reproduce_paper, ["--experiment", path, "--methods", "ours", "--seeds", "4"])
+def test_the_command_line_picks_runs_of_the_file_and_keeps_their_own_settings(reproduce_paper):
+    ours = parsed(reproduce_paper, ["--experiment", str(ABLATION), "--methods", "ours", "--seeds", "4"])
     assert ours["methods"] == ["ours"] and ours["seeds"] == [4] and ours["frames"] == 1e6
     assert ours["method_hyperparams"]["ours"]["gradient_share_interval"] == 100
-    ablation = parsed(reproduce_paper, ["--experiment", path, "--methods", "ours_no_att", "--seeds", "1"])
+    ablation = parsed(reproduce_paper, ["--experiment", str(ABLATION), "--methods", "ours_no_att", "--seeds", "1"])
     assert ablation["method_hyperparams"] == {}  # Ours' settings are Ours' only
-    # One given on the command line for a method it leaves out stays an error, as without a file.
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--experiment", path, "--methods", "ours_no_att",
-                                     "--method-seeds", "paac", "1"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert "--method-seeds for ['paac'], which are not among --methods ['ours_no_att']" in capsys.readouterr().err
-    reported = parsed(reproduce_paper, ["--experiment", path, "--report-only", "--log-root", "docs/results/runs/fidelity"])
+    reported = parsed(reproduce_paper, ["--experiment", str(ABLATION), "--report-only",
+                                        "--log-root", "docs/results/runs/fidelity"])
     assert reported["report_only"] and reported["log_root"] == Path("docs/results/runs/fidelity")
+    assert reported["methods"] == ["ours", "ours_no_att", "ours_no_att_dyn"] and reported["seeds"] == [1, 2, 3, 4, 5]
+    recipe = parsed(reproduce_paper, ["--experiment", str(ROOT / "experiments" / "table3-recipe.yml"),
+                                      "--methods", "paac", "--seeds", "1", "--threads", "2"])
+    assert recipe["seeds"] == [1] and recipe["method_seeds"] == {} and recipe["threads"] == 2
+
+
+def test_every_command_of_the_log_picks_runs_of_its_file(reproduce_paper, regenerate_results):
+    """regenerate_results.py's commands, from scratch and from the records, all parse."""
+    for section in regenerate_results.SECTIONS:
+        for from_records in (False, True):
+            for command in section.commands(from_records) if section.records or not from_records else ():
+                args = parsed(reproduce_paper, command)
+                assert args["section"] == section.name and set(args["methods"]) <= set(section.methods)
+
+
+@pytest.mark.parametrize("options, message", [
+    (["--frames", "5e6"], "--frames describes the experiment: set its key frames in the --experiment file"),
+    (["--checkpoint-eval=200", "1"], "--checkpoint-eval describes the experiment: set its key checkpoint_eval"),
+    (["--methods", "paac"], "--methods paac: not among the methods of"),
+    (["--methods", "ours", "--seeds", "6"], "--seeds 6: ours's seeds in"),
+    ([], None),
+])
+def test_the_command_line_refuses_what_the_file_must_say(reproduce_paper, capsys, options, message):
+    arguments = ["--experiment", str(ABLATION), *options]
+    if message is None:
+        assert parsed(reproduce_paper, arguments)["section"] == "fidelity-ablation"
+        with pytest.raises(SystemExit):  # an experiment file is required
+            parsed(reproduce_paper, options)
+        assert "the following arguments are required: --experiment" in capsys.readouterr().err
+        return
+    with pytest.raises(SystemExit) as stopped:
+        parsed(reproduce_paper, arguments)
+    assert stopped.value.code == 2 and message in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("text, message", [
-    ("- 1\n- 2\n", "an experiment is a YAML mapping of options, got list"),
-    ("frame: 1000\n", "'frame' is no option; the keys are ["),
-    ("experiment: other.yml\n", "'experiment' is no option"),
+    ("- 1\n- 2\n", "bad.yml: an experiment is a YAML mapping of its keys, got list"),
+    ("frame: 1000\n", "bad.yml: 'frame' is no key of an experiment; the keys are ["),
+    ("experiment: other.yml\n", "'experiment' is no key of an experiment"),
     ("distinct_goals: 'yes'\n", "distinct_goals takes true or false, got 'yes'"),
     ("checkpoint_eval: [200]\n", "checkpoint_eval takes a list of 2 values (EPISODES, TAU), got [200]"),
     ("hyperparams: [ent_coef, 0.01]\n", "hyperparams takes a mapping of KEY: VALUE pairs"),
     ("method_hyperparams: {ours: [1]}\n", "method_hyperparams takes a mapping of KEY: VALUE pairs for ours"),
     ("frames: [1, 2]\n", "frames takes one value, got [1, 2]"),
-    ("seeds: [one]\n", "argument --seeds: invalid int value: 'one'"),
+    ("seeds: [one]\n", "bad.yml: key seeds: invalid int value: 'one'"),
+    ("envs: [VisNav-Reel-v0]\n", "key envs: invalid choice: 'VisNav-Reel-v0'"),
+    ("frames: 1000\nframes: 2000\n", "['frames'] given twice in one mapping"),
     ("envs: [1\n", "cannot be read as YAML"),
 ])
 def test_a_bad_experiment_file_is_refused_by_name(reproduce_paper, tmp_path, capsys, text, message):
@@ -83,7 +113,6 @@ def test_a_bad_experiment_file_is_refused_by_name(reproduce_paper, tmp_path, cap
     assert stopped.value.code == 2 and message in capsys.readouterr().err
 
 
-
 def test_a_report_that_finds_none_of_a_blocks_runs_leaves_the_block_as_it_is(reproduce_paper, tmp_path, monkeypatch,
                                                                                capsys):
     """A mistyped --log-root would otherwise replace the block's tables by "No finished runs yet."."""
@@ -91,8 +120,7 @@ def test_a_report_that_finds_none_of_a_blocks_runs_leaves_the_block_as_it_is(rep
     block = "<!-- reproduce_paper.py fidelity-ablation: begin -->\n### VisNav-Real-v0\n\nRuns: Ours seeds [1]\n" \
             "<!-- reproduce_paper.py fidelity-ablation: end -->\n"
     log.write_text(block)
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--experiment",
-                                     str(ROOT / "experiments" / "log" / "71-fidelity-ablation.yml"),
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--experiment", str(ABLATION),
                                      "--log-root", str(tmp_path / "empty"), "--report-only", "--results", str(log)])
     with pytest.raises(SystemExit):
         reproduce_paper.main()

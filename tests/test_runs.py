@@ -377,7 +377,7 @@ def test_finetuning_with_i_continues_the_pretrained_model(room_runs, room_datase
                                               trained_agent=pretrained.model_path))
 
 
-def test_fine_tuning_finds_each_seed_s_finished_source_run_or_names_the_missing(room_runs, monkeypatch, capsys):
+def test_fine_tuning_finds_each_seed_s_finished_source_run_or_names_the_missing(room_runs, monkeypatch, capsys, tmp_path):
     root, _, (first, second) = room_runs
     reproduce_paper = benchmark_script()
     assert reproduce_paper.pretrained_runs(root, "ours", REAL, FRAMES, (2, 1)) == [second, first]
@@ -386,11 +386,9 @@ def test_fine_tuning_finds_each_seed_s_finished_source_run_or_names_the_missing(
     with pytest.raises(ValueError, match="with seed 3;"):
         reproduce_paper.pretrained_runs(root, "ours", REAL, FRAMES, (1, 3))
     # Refused before Ours' run trains: A2C-VN has no source run (labelled "a2c_vn", an empty LABEL_SUFFIX).
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--log-root", str(root), "--envs", REAL, "--methods", "ours",
-                                     "a2c_vn", "--seeds", "1", "--frames", "10", "--fine-tune", "", str(FRAMES)])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert f"{root / 'a2c_vn'} holds no finished" in capsys.readouterr().err
+    error = refused(monkeypatch, capsys, tmp_path, {"envs": [REAL], "methods": ["ours", "a2c_vn"], "seeds": [1],
+                                                    "frames": 10, "fine_tune": ["", FRAMES]}, "--log-root", str(root))
+    assert f"{root / 'a2c_vn'} holds no finished" in error
     assert not list(root.glob("ours-from_*"))
 
 
@@ -405,7 +403,7 @@ def test_a_fine_tune_label_is_kept_to_the_runs_of_one_source(room_runs, room_dat
     longer = dataclasses.replace(first, args={**first.args, "n_timesteps": FRAMES + 1})
     for other, where in ((elsewhere, f"{root / 'other'} with {FRAMES:,}"), (longer, f"{root / 'ours'} with {FRAMES + 1:,}")):
         with pytest.raises(ValueError, match=re.escape(f"{tuned.path} fine-tunes {first.model_path}, not a run of "
-                                                       f"{where} frames; give another --fine-tune-label")):
+                                                       f"{where} frames; give another fine_tune_label")):
             reproduce_paper.refuse_other_sources(root, "ours-from_short", REAL, [other])
     with pytest.raises(ValueError, match=re.escape(f"{first.path} fine-tunes no model, not a run of {root / 'ours'}")):
         reproduce_paper.refuse_other_sources(root, "ours", REAL, [first])
@@ -512,6 +510,25 @@ def benchmark_script(name: str = "reproduce_paper"):
     return module
 
 
+def experiment_main(monkeypatch, tmp_path: Path, experiment: dict | str, *options: str):
+    """reproduce_paper.py run on an experiment file of ``experiment`` (its keys, or the file's text)
+    with the run ``options``; the script's module, to run it again."""
+    path = tmp_path / "experiment.yml"
+    path.write_text(experiment if isinstance(experiment, str) else yaml.safe_dump(experiment, sort_keys=False))
+    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--experiment", str(path), *options])
+    reproduce_paper = benchmark_script()
+    reproduce_paper.main()
+    return reproduce_paper
+
+
+def refused(monkeypatch, capsys, tmp_path: Path, experiment: dict | str, *options: str) -> str:
+    """The error of :func:`experiment_main` refusing its experiment (argparse's exit code 2)."""
+    with pytest.raises(SystemExit) as stopped:
+        experiment_main(monkeypatch, tmp_path, experiment, *options)
+    assert stopped.value.code == 2
+    return capsys.readouterr().err
+
+
 def test_goal_confusion_groups_every_evaluation_episode_under_its_goal(room_runs):
     _, _, (run, _) = room_runs
     lines = benchmark_script("goal_confusion").confusion_lines(run, 0.5, 8, checkpoint=CHECKPOINT_FRAMES, n_envs=2)
@@ -577,12 +594,11 @@ def test_a_seed_mean_of_frames_to_a_threshold_is_missing_where_any_seed_missed()
 
 def test_a_checkpoints_only_block_holds_the_runs_and_their_checkpoint_tables_alone(room_runs, tmp_path, monkeypatch):
     root, _, made = room_runs
-    reproduce_paper = benchmark_script()
     results = tmp_path / "RESULTS.md"
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--log-root", str(root), "--envs", REAL, "--methods", "ours",
-                                     "--seeds", "1", "2", "--frames", str(FRAMES), "--report-only", "--checkpoint-eval",
-                                     "3", "0.5", "--checkpoints-only", "--section", "reread", "--results", str(results)])
-    reproduce_paper.main()
+    reproduce_paper = experiment_main(
+        monkeypatch, tmp_path, {"section": "reread", "envs": [REAL], "methods": ["ours"], "seeds": [1, 2],
+                                "frames": FRAMES, "checkpoint_eval": [3, 0.5]},
+        "--log-root", str(root), "--report-only", "--checkpoints-only", "--results", str(results))
     plan = runs.Plan(log_root=root, seeds=(1, 2), frames=FRAMES, hyperparams={}, env_kwargs={}, eval_episodes=1000,
                      eval_envs=16)
     lines = [*reproduce_paper.runs_lines(REAL, {"ours": made}),
@@ -597,40 +613,31 @@ def test_a_checkpoints_only_block_holds_the_runs_and_their_checkpoint_tables_alo
 def test_the_recipe_s_runs_are_reported_under_their_own_label(room_runs, tmp_path, monkeypatch):
     root, _, made = room_runs  # sb3-aux train without --paper: the default recipe
     assert not made[0].paper
-    reproduce_paper = benchmark_script()
     results, labelled = tmp_path / "RESULTS.md", tmp_path / "logs"
     labelled.mkdir()
     (labelled / "ours").symlink_to(root / "ours")
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--log-root", str(labelled), "--envs", REAL, "--recipe",
-                                     "--methods", "ours", "--seeds", "1", "--frames", str(FRAMES), "--report-only",
-                                     "--checkpoint-eval", "3", "1", "--checkpoints-only", "--section", "recipe",
-                                     "--results", str(results)])
-    reproduce_paper.main()
+    reproduce_paper = experiment_main(
+        monkeypatch, tmp_path, {"section": "recipe", "recipe": True, "envs": [REAL], "methods": ["ours"], "seeds": [1],
+                                "frames": FRAMES, "checkpoint_eval": [3, 1]},
+        "--log-root", str(labelled), "--report-only", "--checkpoints-only", "--results", str(results))
     assert "No finished runs yet." in results.read_text()  # the recipe's runs are labelled ours-recipe
     (labelled / "ours").rename(labelled / "ours-recipe")
     reproduce_paper.main()
     assert "Runs: Ours seeds [1]" in results.read_text()
 
 
-@pytest.mark.parametrize("flags", [["--curriculum", "0.1", "1000"], ["--gated-curriculum", "0.1", "0.1", "0.7"],
-                                   ["--fine-tune", "tau0.1", "1000"]])
-def test_the_recipe_refuses_the_flags_of_the_chain_it_replaces(monkeypatch, capsys, flags):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--recipe", *flags])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert f"--recipe trains the default recipe as one run, whose curriculum is its own: drop {flags[0]}" in \
-        capsys.readouterr().err
+@pytest.mark.parametrize("key, value", [("curriculum", [0.1, 1000]), ("gated_curriculum", [0.1, 0.1, 0.7]),
+                                        ("fine_tune", ["tau0.1", 1000])])
+def test_the_recipe_refuses_the_keys_of_the_chain_it_replaces(monkeypatch, capsys, tmp_path, key, value):
+    error = refused(monkeypatch, capsys, tmp_path, {"recipe": True, key: value})
+    assert f"recipe trains the default recipe as one run, whose curriculum is its own: drop {key}" in error
 
 
-def test_a_checkpoints_only_block_needs_finished_runs_and_their_checkpoint_readings(monkeypatch, capsys):
-    reproduce_paper = benchmark_script()
-    for flags in (["--checkpoint-eval", "200", "1"], ["--report-only"]):
-        monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--checkpoints-only", *flags])
-        with pytest.raises(SystemExit):
-            reproduce_paper.main()
-        assert "--checkpoints-only reports the checkpoint readings of finished runs: give it with --report-only and " \
-               "--checkpoint-eval" in capsys.readouterr().err
+def test_a_checkpoints_only_block_needs_finished_runs_and_their_checkpoint_readings(monkeypatch, capsys, tmp_path):
+    for experiment, options in (({"checkpoint_eval": [200, 1]}, []), ({}, ["--report-only"])):
+        error = refused(monkeypatch, capsys, tmp_path, experiment, "--checkpoints-only", *options)
+        assert "--checkpoints-only reports the checkpoint readings of finished runs: give it with --report-only, " \
+               "for an experiment with checkpoint_eval" in error
 
 
 def test_the_robustness_report_evaluates_the_final_models_with_its_keywords_over_their_runs(room_runs, tmp_path):
@@ -701,30 +708,19 @@ def test_a_checkpoint_reader_process_follows_a_run_until_it_is_finished(room_run
         reader.kill()
 
 
-def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, capsys):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--read-checkpoints-alongside", "--checkpoint-frames", "1000"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert "--read-checkpoints-alongside reads the checkpoints of runs being trained" in capsys.readouterr().err
+def test_reading_checkpoints_alongside_needs_checkpoints_to_read(monkeypatch, capsys, tmp_path):
+    error = refused(monkeypatch, capsys, tmp_path, {"checkpoint_frames": 1000}, "--read-checkpoints-alongside")
+    assert "--read-checkpoints-alongside reads the checkpoints of runs being trained" in error
 
 
-def test_a_late_mean_of_no_readings_is_refused(monkeypatch, capsys):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--late-readings", "0"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert "--late-readings is a number of readings to average, at least 1; got 0" in capsys.readouterr().err
+def test_a_late_mean_of_no_readings_is_refused(monkeypatch, capsys, tmp_path):
+    error = refused(monkeypatch, capsys, tmp_path, {"late_readings": 0})
+    assert "experiment.yml: late_readings is a number of readings to average, at least 1; got 0" in error
 
 
-@pytest.mark.parametrize("flag, name", [("--wrong-terminate-reward", "wrong_terminate_reward"),
-                                        ("--collision-reward", "collision_reward")])
-def test_a_reward_outside_minus_one_to_zero_is_refused(monkeypatch, capsys, flag, name):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", flag, "0.01"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert f"{flag}: {name} must be a number in [-1, 0]" in capsys.readouterr().err
+@pytest.mark.parametrize("key", ["wrong_terminate_reward", "collision_reward"])
+def test_a_reward_outside_minus_one_to_zero_is_refused(monkeypatch, capsys, tmp_path, key):
+    assert f"{key} must be a number in [-1, 0]" in refused(monkeypatch, capsys, tmp_path, {key: 0.01})
 
 
 def test_environment_flags_set_every_run_s_env_kwargs_and_label():
@@ -752,40 +748,31 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
         "house_split": "evaluation"}
 
 
-@pytest.mark.parametrize("flag, message", [("--distinct-goals", "--distinct-goals is an option of VisNav-Real-v0's goals"),
-                                           ("--no-augmentation", "--no-augmentation is an option of VisNav-Real-v0's"),
-                                           ("--augmentation max_crop:0.05", "--augmentation is an option of VisNav-Real-v0's")])
-def test_dataset_only_flags_are_refused_for_the_houses(monkeypatch, capsys, flag, message):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", *flag.split(), "--envs", "VisNav-Real-v0", "VisNav-House-v0"])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert message in capsys.readouterr().err
+@pytest.mark.parametrize("key, value, message", [
+    ("distinct_goals", True, "distinct_goals is an option of VisNav-Real-v0's goals: give envs: [VisNav-Real-v0] alone"),
+    ("no_augmentation", True, "no_augmentation is an option of VisNav-Real-v0's"),
+    ("augmentation", {"max_crop": 0.05}, "augmentation is an option of VisNav-Real-v0's")])
+def test_dataset_only_keys_are_refused_for_the_houses(monkeypatch, capsys, tmp_path, key, value, message):
+    assert message in refused(monkeypatch, capsys, tmp_path, {key: value, "envs": [REAL, HOUSE]})
 
 
-@pytest.mark.parametrize("flags, message", [
-    (["--augmentation", "max_crop:0.05", "--no-augmentation"], "--augmentation sets the ranges of augmented images and "
-                                                                "--no-augmentation shows none: give one"),
-    (["--augmentation", "crop:0.05"], "--augmentation: Unknown augmentation field(s) ['crop']"),
-    (["--augmentation", "max_crop:0.5"], "--augmentation: Bad augmentation ranges: max_crop must be a fraction"),
-    (["--augmentation", "max_crop:five"], "--augmentation takes KEY:VALUE pairs whose VALUE is a Python expression"),
+@pytest.mark.parametrize("keys, message", [
+    ({"augmentation": {"max_crop": 0.05}, "no_augmentation": True},
+     "augmentation sets the ranges of augmented images and no_augmentation shows none: give one"),
+    ({"augmentation": {"crop": 0.05}}, "augmentation: Unknown augmentation field(s) ['crop']"),
+    ({"augmentation": {"max_crop": 0.5}}, "augmentation: Bad augmentation ranges: max_crop must be a fraction"),
+    ({"augmentation": {"max_crop": "five"}}, "augmentation: Bad augmentation ranges: max_crop must be a fraction in "
+                                              "[0, 0.5) (two sides are cut), got 'five'"),
 ])
-def test_bad_augmentation_flags_are_refused(monkeypatch, capsys, flags, message):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--envs", "VisNav-Real-v0", *flags])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert message in capsys.readouterr().err
+def test_bad_augmentation_keys_are_refused(monkeypatch, capsys, tmp_path, keys, message):
+    assert message in refused(monkeypatch, capsys, tmp_path, {"envs": [REAL], **keys})
 
 
-@pytest.mark.parametrize("resolution", ["90", "32"])
-def test_a_resolution_the_policy_or_the_targets_cannot_take_is_refused(monkeypatch, capsys, resolution):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", "--resolution", resolution])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    assert f"--resolution must be a multiple of 4 (the pooling of the regression targets) and at least 36 " \
-           f"(the policy's convolutions); got {resolution}" in capsys.readouterr().err
+@pytest.mark.parametrize("resolution", [90, 32])
+def test_a_resolution_the_policy_or_the_targets_cannot_take_is_refused(monkeypatch, capsys, tmp_path, resolution):
+    assert f"resolution must be a multiple of 4 (the pooling of the regression targets) and at least 36 " \
+           f"(the policy's convolutions); got {resolution}" in refused(monkeypatch, capsys, tmp_path,
+                                                                       {"resolution": resolution})
 
 
 def test_hyperparameter_overrides_label_their_runs():
@@ -814,54 +801,47 @@ def test_a_method_takes_its_legacy_preset_and_task_options_in_its_label():
     overrides = reproduce_paper.method_overrides(("ours", "ours_no_att"), {}, own)
     assert reproduce_paper.hyperparameter_label(overrides["ours"]) == "-aux_taskslegacy_ours"
     assert reproduce_paper.hyperparameter_label(overrides["ours_no_att"]) == "-aux_options_depth_prediction_hidden_channels8"
-    with pytest.raises(ValueError, match="aux_tasks:legacy_ours_no_att gives what the log's sections 1-71 trained"):
+    with pytest.raises(ValueError, match="aux_tasks: legacy_ours_no_att gives what the log's sections 1-71 trained"):
         reproduce_paper.method_overrides(("ours_no_att",), {}, {"ours_no_att": {"aux_tasks": "legacy_ours"}})
     with pytest.raises(ValueError, match="aux_options names \\['attention_reconstruction'\\]"):
         reproduce_paper.method_overrides(("ours_no_att",), {"aux_options": {"attention_reconstruction": {"size": 21}}}, {})
 
 
 @pytest.mark.parametrize(
-    "argv,messages",
+    "experiment,messages",
     [
-        (["--learning-starts", "100", "--hyperparams", "learning_starts:5"],
-         ["['learning_starts'] are set by", "not in --hyperparams"]),
-        (["--methods", "ours", "--method-hyperparams", "ours", "learning_starts:5", "--learning-starts", "100"],
+        ({"learning_starts": 100, "hyperparams": {"learning_starts": 5}},
+         ["['learning_starts'] are set by", "not in hyperparams"]),
+        ({"methods": ["ours"], "method_hyperparams": {"ours": {"learning_starts": 5}}, "learning_starts": 100},
          ["['learning_starts'] are set by"]),
-        (["--methods", "a2c_vn", "--hyperparams", "aux_tasks:'ours'"], ["aux_tasks would replace the tasks"]),
+        ({"methods": ["a2c_vn"], "hyperparams": {"aux_tasks": "ours"}}, ["aux_tasks would replace the tasks"]),
         # Checked for every method before the first run trains.
-        (["--methods", "ours", "paac", "--hyperparams", "aux_weights:{'depth_prediction': 0.2}"],
-         ["aux_weights or aux_options for --methods paac: aux_weights names ['depth_prediction']"]),
-        (["--methods", "a2c_vn", "--method-hyperparams", "a2c_vn", "aux_weights:{'attention_reconstruction': 0.1}"],
-         ["aux_weights or aux_options for --methods a2c_vn: aux_weights names ['attention_reconstruction']"]),
-        (["--hyperparams", "ent_coef:abc"], ["--hyperparams takes KEY:VALUE pairs", "ent_coef:abc"]),
-        (["--method-hyperparams", "ours", "ent_coef:abc"], ["--method-hyperparams takes KEY:VALUE pairs"]),
-        (["--method-hyperparams", "ourz", "ent_coef:0.01"], ["--method-hyperparams takes a method", "ourz"]),
-        (["--method-hyperparams", "ours"], ["--method-hyperparams takes a method", "then KEY:VALUE pairs"]),
-        (["--method-hyperparams", "ours", "ent_coef:0.01", "--method-hyperparams", "ours", "n_steps:5"],
-         ["--method-hyperparams ours is given twice"]),
-        (["--method-seeds", "ours", "one"], ["--method-seeds takes a method, then whole-number seeds (ours 1)"]),
-        (["--method-seeds", "ours", "1", "--method-seeds", "ours", "2"], ["--method-seeds ours is given twice"]),
-        (["--methods", "paac", "--method-seeds", "ours", "1"], ["--method-seeds for ['ours'], which are not among --methods"]),
-        (["--methods", "ours", "--method-hyperparams", "a2c_vn", "ent_coef:0.01"],
-         ["--method-hyperparams for ['a2c_vn'], which are not among --methods ['ours']"]),
-        (["--methods", "ours", "--hyperparams", "ent_coef:0.01", "--method-hyperparams", "ours", "ent_coef:0.02"],
-         ["['ent_coef'] are given both by --hyperparams and by --method-hyperparams ours"]),
-        (["--fine-tune", "tau0.1-wrong0", "1e6"], ["--fine-tune takes the source runs' label", "1e6"]),
-        (["--methods", "ours", "--fine-tune", "x" * 250, "1000"],
+        ({"methods": ["ours", "paac"], "hyperparams": {"aux_weights": {"depth_prediction": 0.2}}},
+         ["aux_weights or aux_options for paac: aux_weights names ['depth_prediction']"]),
+        ({"methods": ["a2c_vn"], "method_hyperparams": {"a2c_vn": {"aux_weights": {"attention_reconstruction": 0.1}}}},
+         ["aux_weights or aux_options for a2c_vn: aux_weights names ['attention_reconstruction']"]),
+        ({"method_hyperparams": {"ourz": {"ent_coef": 0.01}}}, ["method_hyperparams takes a method", "ourz"]),
+        ({"method_hyperparams": {"ours": {}}}, ["method_hyperparams takes a method", "then KEY:VALUE pairs"]),
+        ("method_hyperparams:\n  ours: {ent_coef: 0.01}\n  ours: {n_steps: 5}\n", ["['ours'] given twice in one mapping"]),
+        ({"method_seeds": {"ours": "one"}}, ["method_seeds takes a method, then whole-number seeds (ours 1)"]),
+        ({"methods": ["paac"], "method_seeds": {"ours": [1]}},
+         ["method_seeds for ['ours'], which are not among its methods ['paac']"]),
+        ({"methods": ["ours"], "method_hyperparams": {"a2c_vn": {"ent_coef": 0.01}}},
+         ["method_hyperparams for ['a2c_vn'], which are not among its methods ['ours']"]),
+        ({"methods": ["ours"], "hyperparams": {"ent_coef": 0.01}, "method_hyperparams": {"ours": {"ent_coef": 0.02}}},
+         ["['ent_coef'] are given both by hyperparams and by method_hyperparams' ours"]),
+        ({"fine_tune": ["tau0.1-wrong0", "1e6"]}, ["fine_tune is the source runs' label", "1e6"]),
+        ({"methods": ["ours"], "fine_tune": ["x" * 250, 1000]},
          ["the run label ours-from_xxx", "has 265 characters, over the 255 of a folder name; name the runs of "
-                                         "--fine-tune with --fine-tune-label"]),
-        (["--envs", "VisNav-Real-v0", "--robustness-eval", "augmnet:True"],
-         ["--robustness-eval: VisNav-Real-v0 takes no ['augmnet']; its keywords are ['augment', 'augmentation', "]),
-        (["--fine-tune-label", "section51"], ["--fine-tune-label names the runs of --fine-tune", "without --fine-tune"]),
-        (["--collision-reward", "-0.01", "--hyperparams", "monitor_kwargs:{}"],  # the flag logs is_success
-         ["['monitor_kwargs'] are set by --curriculum, --gated-curriculum, --learning-starts or --collision-reward"]),
-        (["--fine-tune", "", "1000", "--fine-tune-label", "a/b"], ["(e.g. section51); got 'a/b'"]),
+                                         "fine_tune with fine_tune_label"]),
+        ({"envs": [REAL], "robustness_eval": {"augmnet": True}},
+         ["robustness_eval: VisNav-Real-v0 takes no ['augmnet']; its keywords are ['augment', 'augmentation', "]),
+        ({"fine_tune_label": "section51"}, ["fine_tune_label names the runs of fine_tune", "without fine_tune"]),
+        ({"collision_reward": -0.01, "hyperparams": {"monitor_kwargs": {}}},  # the key logs is_success
+         ["['monitor_kwargs'] are set by curriculum, gated_curriculum, learning_starts or collision_reward"]),
+        ({"fine_tune": ["", 1000], "fine_tune_label": "a/b"}, ["(e.g. section51); got 'a/b'"]),
     ],
 )
-def test_bad_hyperparameter_overrides_are_refused_with_one_error(monkeypatch, capsys, argv, messages):
-    reproduce_paper = benchmark_script()
-    monkeypatch.setattr("sys.argv", ["reproduce_paper.py", *argv])
-    with pytest.raises(SystemExit):
-        reproduce_paper.main()
-    error = capsys.readouterr().err
+def test_bad_hyperparameter_overrides_are_refused_with_one_error(monkeypatch, capsys, tmp_path, experiment, messages):
+    error = refused(monkeypatch, capsys, tmp_path, experiment)
     assert all(message in error for message in messages), error
