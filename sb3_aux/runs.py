@@ -43,7 +43,6 @@ import hashlib
 import io
 import json
 import math
-import os
 import shlex
 import shutil
 import zipfile
@@ -74,9 +73,6 @@ METHOD_TITLES = {
     "ours_no_att_dyn": "Ours w/o Att and Dyn",
 }
 """Row names of the paper's tables, by method."""
-
-QUICK_MODE_VARIABLE = "SB3_AUX_QUICK"
-"""Set to ``1``: the notebooks run :data:`QUICK_PLAN` (minutes on a CPU) instead of :data:`FULL_PLAN`."""
 
 EPISODE_COLUMNS = ("frames", "env", "length", "reward", "success")
 """Columns of :func:`load_episodes`."""
@@ -861,6 +857,8 @@ class Plan:
     """Environments playing the task list at once (batched predictions, see :func:`evaluate_run`)."""
     window: int = 100
     """Episodes per point of the learning curves."""
+    late_frames: int = 200_000
+    """The notebooks' late-training tables score the episodes of each run's last ``late_frames`` frames."""
     paper: bool = False
     """Train the paper's configurations (``sb3-aux train --paper``) rather than the default recipe."""
 
@@ -904,9 +902,4 @@ QUICK_PLAN = Plan(
     window=20,
 )
 """A smoke run of a notebook end to end (CI): every step, tiny budgets, its own log folder."""
-
-
-def notebook_plan() -> Plan:
-    """:data:`QUICK_PLAN` when ``SB3_AUX_QUICK=1``, else :data:`FULL_PLAN`."""
-    return QUICK_PLAN if os.environ.get(QUICK_MODE_VARIABLE) == "1" else FULL_PLAN
 

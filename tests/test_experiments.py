@@ -5,10 +5,11 @@ is refused by name."""
 from __future__ import annotations
 
 import importlib.util
-import sys
 from pathlib import Path
 
 import pytest
+
+from sb3_aux import experiments
 
 ROOT = Path(__file__).resolve().parents[1]
 ABLATION = ROOT / "experiments" / "log" / "71-fidelity-ablation.yml"
@@ -22,18 +23,8 @@ def reproduce_paper():
     return module
 
 
-@pytest.fixture(scope="module")
-def regenerate_results():
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    try:
-        import regenerate_results
-    finally:
-        sys.path.remove(str(ROOT / "benchmarks"))
-    return regenerate_results
-
-
 def parsed(reproduce_paper, arguments: list[str]) -> dict:
-    return vars(reproduce_paper.parse_arguments(reproduce_paper.argument_parser(), arguments))
+    return vars(experiments.parse_arguments(reproduce_paper.argument_parser(), arguments))
 
 
 def test_the_recipe_file_holds_what_its_runs_train(reproduce_paper):
@@ -60,15 +51,6 @@ def test_the_command_line_picks_runs_of_the_file_and_keeps_their_own_settings(re
     recipe = parsed(reproduce_paper, ["--experiment", str(ROOT / "experiments" / "table3-recipe.yml"),
                                       "--methods", "paac", "--seeds", "1", "--threads", "2"])
     assert recipe["seeds"] == [1] and recipe["method_seeds"] == {} and recipe["threads"] == 2
-
-
-def test_every_command_of_the_log_picks_runs_of_its_file(reproduce_paper, regenerate_results):
-    """regenerate_results.py's commands, from scratch and from the records, all parse."""
-    for section in regenerate_results.SECTIONS:
-        for from_records in (False, True):
-            for command in section.commands(from_records) if section.records or not from_records else ():
-                args = parsed(reproduce_paper, command)
-                assert args["section"] == section.name and set(args["methods"]) <= set(section.methods)
 
 
 @pytest.mark.parametrize("options, message", [
@@ -129,3 +111,25 @@ def test_a_report_that_finds_none_of_a_blocks_runs_leaves_the_block_as_it_is(rep
     log.write_text("")  # a block not written yet: "No finished runs yet." is what there is to say
     reproduce_paper.main()
     assert "No finished runs yet." in log.read_text()
+
+
+def test_a_report_reads_the_experiments_archived_runs_and_their_cached_evaluations(tmp_path):
+    """The notebooks' report mode: the runs an experiment's settings label, from its records, no training."""
+    report = experiments.Report(ABLATION, ROOT / "docs" / "results" / "runs" / "fidelity")
+    assert report.seeds == (1, 2, 3, 4, 5) and report.window == 500 and report.late_frames == 100_000
+    ours = report.train_or_load("ours", "VisNav-Real-v0")
+    assert [run.seed for run in ours] == [1, 2, 3, 4, 5] and all(run.finished and run.frames == 1e6 for run in ours)
+    assert all("reductionmean" in run.label for run in ours)  # the means, not the sums' runs beside them
+    evaluations = report.evaluate(ours)
+    assert [len(metrics.episodes) for metrics in evaluations] == [1000] * 5
+    assert sum(metrics.summary()["SR"] for metrics in evaluations) / 5 == pytest.approx(0.344, abs=5e-4)  # LOG 73
+    references = report.references("VisNav-Real-v0")
+    assert references["Shortest path"].summary()["SR"] == 1.0 and len(references["Random"].episodes) == 1000
+    with pytest.raises(ValueError, match=r"trains \['ours', 'ours_no_att', 'ours_no_att_dyn'\] on "
+                                         r"\['VisNav-Real-v0'\], not paac on VisNav-Real-v0"):
+        report.train_or_load("paac", "VisNav-Real-v0")
+    with pytest.raises(ValueError, match="holds no finished VisNav-Real-v0 run of 1,000,000 frames with seed 1, 2, 3"):
+        experiments.Report(ABLATION, tmp_path).train_or_load("ours", "VisNav-Real-v0")
+    (tmp_path / "bad.yml").write_text("frame: 1000\n")
+    with pytest.raises(ValueError, match="bad.yml is no experiment file"):
+        experiments.Report(tmp_path / "bad.yml", tmp_path)

@@ -1,7 +1,9 @@
-"""Every notebook in notebooks/ runs end to end in quick mode (nbclient) and prints its table."""
+"""Every notebook in notebooks/ runs end to end in quick mode (nbclient) and prints its table; the
+notebooks with archived runs are stored executed in report mode, their outputs current."""
 
 from __future__ import annotations
 
+import importlib.util
 import re
 from collections.abc import Iterator
 from pathlib import Path
@@ -11,7 +13,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-from sb3_aux import runs
+from sb3_aux import experiments, runs
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
@@ -55,18 +57,69 @@ def workdir(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
         kernels = tmp_path_factory.mktemp("jupyter")
         patch.setenv("JUPYTER_PATH", str(kernels / "share" / "jupyter"))
         ipykernel.kernelspec.install(kernel_name=KERNEL_NAME, prefix=str(kernels))
-        patch.setenv(runs.QUICK_MODE_VARIABLE, "1")
+        patch.setenv(experiments.NOTEBOOK_MODE_VARIABLE, "quick")
         yield tmp_path_factory.mktemp("notebook_run")
 
 
-def test_notebooks_are_stored_valid_and_without_outputs():
+@pytest.fixture(scope="module")
+def execute_notebooks():
+    """benchmarks/execute_notebooks.py as a module (benchmarks/ is a folder of scripts)."""
+    spec = importlib.util.spec_from_file_location("execute_notebooks", NOTEBOOK_DIR.parent / "benchmarks" /
+                                                  "execute_notebooks.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+REPORTED = ("compare_methods", "ablations")
+"""Notebooks whose report mode has archived runs to read (sim_to_real waits for Table 4's)."""
+
+
+def test_notebooks_are_stored_valid_and_executed_where_they_have_runs_to_report(execute_notebooks):
     assert {path.stem for path in NOTEBOOKS} == set(TABLE_ROWS)
     for path in NOTEBOOKS:
         notebook = nbformat.read(path, as_version=4)
         nbformat.validate(notebook)
         assert notebook.nbformat == 4
+        assert execute_notebooks.reports(notebook) == (path.stem in REPORTED), path.name
         code = [cell for cell in notebook.cells if cell.cell_type == "code"]
-        assert all(not cell.outputs and cell.execution_count is None for cell in code), path.name
+        if path.stem in REPORTED:  # every cell run once, in order, and each showed something
+            assert [cell.execution_count for cell in code] == list(range(1, len(code) + 1)), path.name
+            assert all(cell.outputs for cell in code), path.name
+        else:
+            assert all(not cell.outputs and cell.execution_count is None for cell in code), path.name
+
+
+@pytest.mark.parametrize("name", REPORTED)
+def test_a_reported_notebook_s_stored_outputs_are_what_its_records_give(name, execute_notebooks, tmp_path):
+    """Re-executed in report mode (from the archived runs, no training), it prints what it stores:
+    `python benchmarks/execute_notebooks.py` was run after the records or the notebook changed."""
+    path = NOTEBOOK_DIR / f"{name}.ipynb"
+    stored = nbformat.read(path, as_version=4)
+    executed = execute_notebooks.execute_in_report_mode(path, tmp_path)
+    assert execute_notebooks.text_outputs(executed) == execute_notebooks.text_outputs(stored)
+    assert executed.metadata == stored.metadata
+    printed = printed_by(executed, "metrics-table")
+    names, rows = [*TABLE_ROWS[name], "Shortest path", "Random"], printed.splitlines()[1:]  # line 0: header
+    assert len(rows) == len(names) and all(re.match(rf"{re.escape(n)} +\d", row) for n, row in zip(names, rows))
+    assert rows[0].split()[-2:] == ["5", "1000"]  # the log's evaluations: five seeds of 1000 episodes
+    images = [output for cell in executed.cells for output in cell.get("outputs", [])
+              if "image/png" in output.get("data", {})]
+    assert len(images) == 1  # the learning curves
+
+
+def test_report_mode_refuses_a_notebook_without_records_and_an_unknown_mode(monkeypatch):
+    monkeypatch.delenv(experiments.NOTEBOOK_MODE_VARIABLE, raising=False)  # report mode
+    with pytest.raises(ValueError, match="this notebook has no archived runs to report yet: set SB3_AUX_NOTEBOOK=quick"):
+        experiments.notebook_plan(None, None)
+    monkeypatch.setenv(experiments.NOTEBOOK_MODE_VARIABLE, "quick")
+    assert experiments.notebook_plan(None, None) is runs.QUICK_PLAN
+    monkeypatch.setenv(experiments.NOTEBOOK_MODE_VARIABLE, "full")
+    assert experiments.notebook_plan(None, None) is runs.FULL_PLAN
+    assert runs.FULL_PLAN.frames is None and not runs.FULL_PLAN.hyperparams  # the paper's budgets and Table 1
+    monkeypatch.setenv(experiments.NOTEBOOK_MODE_VARIABLE, "fast")
+    with pytest.raises(ValueError, match="SB3_AUX_NOTEBOOK='fast': the notebooks' modes are report, quick and full"):
+        experiments.notebook_plan(None, None)
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[path.stem for path in NOTEBOOKS])

@@ -27,7 +27,7 @@ import yaml
 from stable_baselines3.common.monitor import Monitor
 from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
 
-from sb3_aux import runs
+from sb3_aux import experiments, runs
 from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.envs.lattice import FORWARD, TERMINATE
 from sb3_aux.zoo import method_config_path
@@ -409,14 +409,6 @@ def test_a_fine_tune_label_is_kept_to_the_runs_of_one_source(room_runs, room_dat
         reproduce_paper.refuse_other_sources(root, "ours", REAL, [first])
 
 
-def test_notebook_plan_follows_the_quick_mode_variable(monkeypatch):
-    monkeypatch.setenv(runs.QUICK_MODE_VARIABLE, "1")
-    assert runs.notebook_plan() is runs.QUICK_PLAN
-    monkeypatch.delenv(runs.QUICK_MODE_VARIABLE)
-    assert runs.notebook_plan() is runs.FULL_PLAN
-    assert runs.FULL_PLAN.frames is None and not runs.FULL_PLAN.hyperparams  # the paper's budgets and Table 1
-
-
 def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, room_dataset, tmp_path):  # noqa: F811
     _, hyperparams, (first, _) = room_runs
     archived = runs.archive_run(first, tmp_path / "archive")
@@ -650,7 +642,7 @@ def test_the_robustness_report_evaluates_the_final_models_with_its_keywords_over
                              "augment=True over their runs' environment keywords")
     for run in made:  # trained on the images as stored (augment=False), played here on augmented ones
         assert run.env_kwargs["augment"] is False
-        cached = reproduce_paper.read_episodes(run.path / "evaluation_n3_seed0_augment=True.csv")
+        cached = experiments.read_episodes(run.path / "evaluation_n3_seed0_augment=True.csv")
         assert cached == runs.evaluate_run(run, 3, 0, {"augment": True})
     archived = [runs.archive_run(run, tmp_path / "archive") for run in made]
     assert reproduce_paper.robustness_lines({"ours": archived}, plan, REAL, {"augment": True}) == lines
@@ -724,27 +716,26 @@ def test_a_reward_outside_minus_one_to_zero_is_refused(monkeypatch, capsys, tmp_
 
 
 def test_environment_flags_set_every_run_s_env_kwargs_and_label():
-    reproduce_paper = benchmark_script()
-    assert reproduce_paper.env_settings(None, None) == ({}, "")
-    assert reproduce_paper.env_settings(0.0, 128) == ({"wrong_terminate_reward": 0.0, "resolution": 128}, "-wrong0-res128")
-    assert reproduce_paper.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
-    assert reproduce_paper.env_settings(0.0, None, collision_reward=-0.01) == (
+    assert experiments.env_settings(None, None) == ({}, "")
+    assert experiments.env_settings(0.0, 128) == ({"wrong_terminate_reward": 0.0, "resolution": 128}, "-wrong0-res128")
+    assert experiments.env_settings(-0.02, None) == ({"wrong_terminate_reward": -0.02}, "-wrong-0.02")
+    assert experiments.env_settings(0.0, None, collision_reward=-0.01) == (
         {"wrong_terminate_reward": 0.0, "collision_reward": -0.01}, "-wrong0-collide-0.01")
-    assert reproduce_paper.env_settings(0.0, None, distinct_goals=True) == (
+    assert experiments.env_settings(0.0, None, distinct_goals=True) == (
         {"wrong_terminate_reward": 0.0, "distinct_goals": True}, "-wrong0-distinct")
-    assert reproduce_paper.env_settings(0.0, None, distinct_goals=True, augment=False) == (
+    assert experiments.env_settings(0.0, None, distinct_goals=True, augment=False) == (
         {"wrong_terminate_reward": 0.0, "distinct_goals": True, "augment": False}, "-wrong0-distinct-noaug")
-    assert reproduce_paper.env_settings(0.0, None, augmentation={"max_crop": 0.05, "contrast": (0.9, 1.1)}) == (
+    assert experiments.env_settings(0.0, None, augmentation={"max_crop": 0.05, "contrast": (0.9, 1.1)}) == (
         {"wrong_terminate_reward": 0.0, "augmentation": {"max_crop": 0.05, "contrast": [0.9, 1.1]}},
         "-wrong0-aug_max_crop0.05_contrast0.9to1.1")
-    assert reproduce_paper.evaluation_name(10, 0, {"augmentation": {"max_crop": 0.05, "contrast": [0.9, 1.1]},
+    assert experiments.evaluation_name(10, 0, {"augmentation": {"max_crop": 0.05, "contrast": [0.9, 1.1]},
                                                    "complexity": 0.1}, 1) == (
         "evaluation_n10_seed0_augmentation_max_crop0.05_contrast0.9to1.1-complexity=0.1.csv")
     # The reference rows play the runs' task list: distinct goals change it, a reward does not.
     plan = runs.Plan(log_root=Path("logs"), seeds=(1,), frames=FRAMES, hyperparams={}, eval_episodes=3,
                      env_kwargs={"wrong_terminate_reward": 0.0, "distinct_goals": True})
-    assert reproduce_paper.reference_env_kwargs(REAL, plan) == {"distinct_goals": True}
-    assert reproduce_paper.reference_env_kwargs(HOUSE, dataclasses.replace(plan, env_kwargs={"resolution": 48})) == {
+    assert experiments.reference_env_kwargs(REAL, plan) == {"distinct_goals": True}
+    assert experiments.reference_env_kwargs(HOUSE, dataclasses.replace(plan, env_kwargs={"resolution": 48})) == {
         "house_split": "evaluation"}
 
 
@@ -776,35 +767,32 @@ def test_a_resolution_the_policy_or_the_targets_cannot_take_is_refused(monkeypat
 
 
 def test_hyperparameter_overrides_label_their_runs():
-    reproduce_paper = benchmark_script()
-    label = reproduce_paper.hyperparameter_label({"learning_rate_decay_frames": 1e6, "ent_coef": 0.01, "n_steps": 5})
+    label = experiments.hyperparameter_label({"learning_rate_decay_frames": 1e6, "ent_coef": 0.01, "n_steps": 5})
     assert label == "-learning_rate_decay_frames1e6-ent_coef0.01-n_steps5"
-    assert reproduce_paper.hyperparameter_label({}) == ""
+    assert experiments.hyperparameter_label({}) == ""
     weights = {"aux_weights": {"depth_prediction": 0.2, "reconstruction": 1e-3}}
-    assert reproduce_paper.hyperparameter_label(weights) == "-aux_weights_depth_prediction0.2_reconstruction0.001"
+    assert experiments.hyperparameter_label(weights) == "-aux_weights_depth_prediction0.2_reconstruction0.001"
 
 
 def test_a_method_s_own_overrides_follow_every_run_s_in_its_runs_and_label():
-    reproduce_paper = benchmark_script()
     own = {"ours": {"aux_weights": {"attention_reconstruction": 0.1}}, "a2c_vn": {"aux_weights": {"reconstruction": 1.0}}}
-    overrides = reproduce_paper.method_overrides(("ours", "a2c_vn", "paac"), {"ent_coef": 0.01}, own)
+    overrides = experiments.method_overrides(("ours", "a2c_vn", "paac"), {"ent_coef": 0.01}, own)
     assert overrides == {"ours": {"ent_coef": 0.01, **own["ours"]}, "a2c_vn": {"ent_coef": 0.01, **own["a2c_vn"]},
                          "paac": {"ent_coef": 0.01}}
     assert list(overrides["ours"]) == ["ent_coef", "aux_weights"]  # the label's order
-    assert reproduce_paper.hyperparameter_label(overrides["a2c_vn"]) == "-ent_coef0.01-aux_weights_reconstruction1"
+    assert experiments.hyperparameter_label(overrides["a2c_vn"]) == "-ent_coef0.01-aux_weights_reconstruction1"
 
 
 def test_a_method_takes_its_legacy_preset_and_task_options_in_its_label():
-    reproduce_paper = benchmark_script()
     own = {"ours": {"aux_tasks": "legacy_ours"},
            "ours_no_att": {"aux_options": {"depth_prediction": {"hidden_channels": 8}}}}
-    overrides = reproduce_paper.method_overrides(("ours", "ours_no_att"), {}, own)
-    assert reproduce_paper.hyperparameter_label(overrides["ours"]) == "-aux_taskslegacy_ours"
-    assert reproduce_paper.hyperparameter_label(overrides["ours_no_att"]) == "-aux_options_depth_prediction_hidden_channels8"
+    overrides = experiments.method_overrides(("ours", "ours_no_att"), {}, own)
+    assert experiments.hyperparameter_label(overrides["ours"]) == "-aux_taskslegacy_ours"
+    assert experiments.hyperparameter_label(overrides["ours_no_att"]) == "-aux_options_depth_prediction_hidden_channels8"
     with pytest.raises(ValueError, match="aux_tasks: legacy_ours_no_att gives what the log's sections 1-71 trained"):
-        reproduce_paper.method_overrides(("ours_no_att",), {}, {"ours_no_att": {"aux_tasks": "legacy_ours"}})
+        experiments.method_overrides(("ours_no_att",), {}, {"ours_no_att": {"aux_tasks": "legacy_ours"}})
     with pytest.raises(ValueError, match="aux_options names \\['attention_reconstruction'\\]"):
-        reproduce_paper.method_overrides(("ours_no_att",), {"aux_options": {"attention_reconstruction": {"size": 21}}}, {})
+        experiments.method_overrides(("ours_no_att",), {"aux_options": {"attention_reconstruction": {"size": 21}}}, {})
 
 
 @pytest.mark.parametrize(
