@@ -16,16 +16,17 @@ from pathlib import Path
 
 import pandas as pd
 
-from sb3_aux.runs import Run
+from sb3_aux.runs import Run, read_stored_text
 
 def logged_tables(train_log: Path) -> pd.DataFrame:
-    """Every logger table of a ``train.log`` as one row, indexed by ``time/total_timesteps``.
+    """Every logger table of a ``train.log`` (or of an archive's ``train.log.gz``) as one row,
+    indexed by ``time/total_timesteps``.
 
     SB3 prints each section's header (``| train/ |``) on a row of its own and its keys indented
     under it; a full key is header + key.
     """
     rows, current, section = [], {}, ""
-    for line in train_log.read_text().splitlines():
+    for line in read_stored_text(train_log).splitlines():
         cells = [cell.strip() for cell in line.strip().strip("|").split("|")]
         if line.startswith("| ") and len(cells) == 2:
             if cells[0].endswith("/") and not cells[1]:

@@ -74,6 +74,10 @@ METHOD_TITLES = {
 }
 """Row names of the paper's tables, by method."""
 
+TRAIN_LOG = "train.log"
+"""The command and output of a run made by :func:`train_run`, in its folder."""
+MONITOR_SUFFIX = ".monitor.csv"
+"""SB3's monitor files of a run: ``<env index>.monitor.csv``."""
 EPISODE_COLUMNS = ("frames", "env", "length", "reward", "success")
 """Columns of :func:`load_episodes`."""
 
@@ -208,8 +212,9 @@ class Run:
 
 def archive_run(run: Run, destination_root: str | Path) -> Run:
     """Copy a finished run, all but its model and checkpoints (tens of MB each), to
-    ``destination_root/<label>/<algo>/<env>_<id>/``: args and config, monitor files, cached
-    evaluations, ``train.log``, and :data:`MODEL_RECORD` in the model's place. The copy is a run
+    ``destination_root/<label>/<algo>/<env>_<id>/``: args and config, monitor files (without their
+    wall-clock column, :data:`ARCHIVE_DROPPED_MONITOR_COLUMNS`), cached evaluations and
+    ``train.log``, gzip-compressed, and :data:`MODEL_RECORD` in the model's place. The copy is a run
     under the log root ``destination_root``: its curves, thresholds and cached evaluations report
     as the original's do, but it cannot be evaluated anew or fine-tuned from.
 
@@ -239,12 +244,19 @@ def archive_run(run: Run, destination_root: str | Path) -> Run:
     elif destination.exists():
         destination = folder / f"{run.env_id}_{max(copy.run_id for copy in archived.values()) + 1}"
     # Lock files: cached evaluations being written right now, the training lock; .zip: the model, replaced by its record, and the
-    # checkpoints, whose cached evaluations are kept; CSV files (monitors, cached evaluations): kept gzip-compressed
-    # below; resume/: a resume checkpoint left by a finished run is a GB of replay.
-    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock", "*.csv", resume.RESUME_FOLDER)
+    # checkpoints, whose cached evaluations are kept; CSV files (monitors, cached evaluations) and train.log: kept
+    # gzip-compressed below; resume/: a resume checkpoint left by a finished run is a GB of replay.
+    ignored = shutil.ignore_patterns(run.model_path.name, CHECKPOINT_PATTERN, "*.lock", "*.csv", TRAIN_LOG,
+                                     resume.RESUME_FOLDER)
     shutil.copytree(run.path, destination, ignore=ignored, dirs_exist_ok=True, copy_function=atomic_copy)
     for table in run.path.glob("*.csv"):
-        compress_csv(table, destination)
+        if table.name.endswith(MONITOR_SUFFIX):
+            write_gzip(destination / f"{table.name}.gz", monitor_summary(table.read_text()).encode())
+            (destination / table.name).unlink(missing_ok=True)
+        else:
+            compress_csv(table, destination)
+    if (run.path / TRAIN_LOG).is_file():
+        compress_csv(run.path / TRAIN_LOG, destination)
     atomic_write_text(destination / MODEL_RECORD, json.dumps(record, indent=2) + "\n")
     return Run.load(destination)
 
@@ -256,13 +268,48 @@ def compress_csv(source: Path, folder: Path) -> Path:
 
     :return: the compressed copy
     """
-    destination = folder / f"{source.name}.gz"
-    with atomic_path(destination) as temporary, temporary.open("wb") as raw, \
-            gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as compressed:
-        compressed.write(source.read_bytes())
+    destination = write_gzip(folder / f"{source.name}.gz", source.read_bytes())
     if (folder / source.name).resolve() != source.resolve():
         (folder / source.name).unlink(missing_ok=True)
     return destination
+
+
+def write_gzip(destination: Path, data: bytes) -> Path:
+    """``data`` gzip-compressed to ``destination``, atomically; no name or time in the gzip header,
+    so the same data gives the same bytes."""
+    with atomic_path(destination) as temporary, temporary.open("wb") as raw, \
+            gzip.GzipFile(filename="", mode="wb", fileobj=raw, mtime=0) as compressed:
+        compressed.write(data)
+    return destination
+
+
+ARCHIVE_DROPPED_MONITOR_COLUMNS = ("t",)
+"""Monitor columns an archive leaves out: ``t``, the wall-clock seconds at each episode's end, which
+no report reads (curves are by frames) and which took five sixths of a compressed monitor file."""
+
+
+def monitor_summary(text: str) -> str:
+    """A monitor file's ``text`` (SB3's JSON line, the column names, a row per episode) without the
+    columns of :data:`ARCHIVE_DROPPED_MONITOR_COLUMNS`; the other values as written."""
+    header, names, *rows = text.splitlines(keepends=True)
+    kept = [index for index, name in enumerate(names.rstrip("\r\n").split(","))
+            if name not in ARCHIVE_DROPPED_MONITOR_COLUMNS]
+
+    def cut(line: str) -> str:  # the line's own ending: SB3's csv writer ends rows with \r\n, its JSON line with \n
+        values = line.rstrip("\r\n").split(",")  # numbers and booleans: no quoted commas
+        return ",".join(values[index] for index in kept) + line[len(line.rstrip("\r\n")):]
+    return header + "".join(cut(line) for line in (names, *rows))
+
+
+def read_stored_text(path: Path) -> str:
+    """The text of ``path`` (a file a run writes, e.g. ``train.log``) or of its archived copy ``<name>.gz``.
+
+    :raises FileNotFoundError: naming ``path``, when neither is there
+    """
+    stored = stored_table(path)
+    if stored is None:
+        raise FileNotFoundError(f"no {path} (nor {path.name}.gz)")
+    return gzip.decompress(stored.read_bytes()).decode() if stored.suffix == ".gz" else stored.read_text()
 
 
 def stored_table(path: Path) -> Path | None:
@@ -276,7 +323,7 @@ def monitor_files(path: Path) -> list[Path]:
 
     :raises ValueError: both forms of one environment's file are there (its episodes would count twice)
     """
-    files = sorted([*path.glob("*.monitor.csv"), *path.glob("*.monitor.csv.gz")])
+    files = sorted([*path.glob(f"*{MONITOR_SUFFIX}"), *path.glob(f"*{MONITOR_SUFFIX}.gz")])
     envs = [file.name.split(".")[0] for file in files]
     twice = sorted({env for env in envs if envs.count(env) > 1})
     if twice:
@@ -428,7 +475,7 @@ def _finished(run: Run, command: str, output: str) -> Run:
     :raises RuntimeError: the command stopped before the run's budget
     """
     run = Run.load(run.path)
-    atomic_write_text(run.path / "train.log", f"{command}\n\n{output}")
+    atomic_write_text(run.path / TRAIN_LOG, f"{command}\n\n{output}")
     if not run.finished:  # Ctrl-C or SIGTERM: rl-zoo3 saves the model so far and returns as if done
         raise RuntimeError(f"{command} was stopped after {run.trained_frames} of {run.frames} frames; the model "
                            f"trained so far and the run's resume checkpoint are kept in {run.path}: train_or_load "

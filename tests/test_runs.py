@@ -421,12 +421,18 @@ def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, 
     assert record["sha256"] == hashlib.sha256(model).hexdigest()
     assert archived.finished and archived.trained_frames == FRAMES and archived.hyperparams == hyperparams
     pd.testing.assert_frame_equal(runs.load_episodes(archived), runs.load_episodes(first))
-    assert (archived.path / "train.log").read_text() == (first.path / "train.log").read_text()
-    # The monitor files are kept gzip-compressed, the same bytes each time they are archived.
-    assert not list(archived.path.glob("*.monitor.csv"))
+    assert runs.read_stored_text(archived.path / "train.log") == (first.path / "train.log").read_text()
+    # The monitor files and train.log are kept gzip-compressed, the same bytes each time they are archived, the
+    # monitors without their wall-clock column t.
+    assert not list(archived.path.glob("*.monitor.csv")) and not (archived.path / "train.log").exists()
     compressed = sorted(archived.path.glob("*.monitor.csv.gz"))
     assert [path.name for path in compressed] == ["0.monitor.csv.gz", "1.monitor.csv.gz"]
-    assert gzip.decompress(compressed[0].read_bytes()) == (first.path / "0.monitor.csv").read_bytes()
+    original = (first.path / "0.monitor.csv").read_text().splitlines()
+    summary = gzip.decompress(compressed[0].read_bytes()).decode().splitlines()
+    assert summary[0] == original[0] and original[1] == "r,l,t,is_success" and len(summary) > 2  # SB3's JSON line
+    assert summary[1:] == [",".join(value for column, value in enumerate(row.split(",")) if column != 2)
+                           for row in original[1:]]  # "r,l,is_success", and the same rows without t
+    assert runs.monitor_summary('#{"t_start": 1.5}\nr,l,t\r\n0.0,3,2.558222\r\n') == '#{"t_start": 1.5}\nr,l\r\n0.0,3\r\n'
     again = runs.archive_run(first, tmp_path / "archive-2")
     assert (again.path / "0.monitor.csv.gz").read_bytes() == compressed[0].read_bytes()
     shutil.copyfile(first.path / "0.monitor.csv", archived.path / "0.monitor.csv")
