@@ -114,13 +114,21 @@ class HouseNavEnv(LatticeNavEnv):
         """Build house ``seed`` and make it the world of the next episodes."""
         if self._scene is None:
             self._scene = HouseScene(self.resolution, self.renderer)
-        self.layout = generate_house(seed)
+        self.layout = self._generate(seed)
         self._scene.show(self.layout)
         self.graph = LatticeGraph(self.layout.free)
-        self.goal_candidates = goal_candidates(self.layout, self.graph)
+        self.goal_candidates = self._goal_candidates(self.layout, self.graph)
         self._views.clear()
         self._map = None
         self._episodes_in_house = 0
+
+    def _generate(self, seed: int) -> HouseLayout:
+        """The layout of ``seed``: a generated house (:class:`~sb3_aux.envs.room_env.RoomNavEnv`: a room)."""
+        return generate_house(seed)
+
+    def _goal_candidates(self, layout: HouseLayout, graph: LatticeGraph) -> np.ndarray:
+        """The goal states of ``layout``: :func:`goal_candidates`."""
+        return goal_candidates(layout, graph)
 
     def _begin_episode(self, reseeded: bool) -> None:
         if self.house_seed is None and (reseeded or self.layout is None or self._episodes_in_house >= self.episodes_per_house):

@@ -39,9 +39,10 @@ from sb3_aux.evaluation import EpisodeResult, NavigationMetrics
 from sb3_aux.evaluation_cli import REFERENCE_AGENTS
 from sb3_aux.registration import env_keywords
 
-FRAMES = {"VisNav-Real-v0": 1_000_000, "VisNav-House-v0": 1_000_000}
+FRAMES = {"VisNav-Real-v0": 1_000_000, "VisNav-House-v0": 1_000_000, "VisNav-Room-v0": 1_000_000}
 """Default frames per run: the least issue 6 asks for on 2 CPU cores (the paper: 1e7 and 8e6)."""
-EVALUATION_ENV_KWARGS = {"VisNav-Real-v0": {}, "VisNav-House-v0": {"house_split": "evaluation"}}
+EVALUATION_ENV_KWARGS = {"VisNav-Real-v0": {}, "VisNav-House-v0": {"house_split": "evaluation"},
+                         "VisNav-Room-v0": {"house_split": "evaluation"}}
 """Evaluation settings per environment: the houses are evaluated on houses 0-99, never trained on."""
 TASK_LIST_ENV_KWARGS = ("distinct_goals",)
 """The run environment keywords that change the fixed task list itself, which the reference agents

@@ -13,6 +13,7 @@ from gymnasium.envs.registration import load_env_creator
 
 ENVIRONMENTS = {
     "VisNav-House-v0": ("sb3_aux.envs.house_env:HouseNavEnv", 1000),
+    "VisNav-Room-v0": ("sb3_aux.envs.room_env:RoomNavEnv", 1000),
     "VisNav-Real-v0": ("sb3_aux.envs.dataset_env:DatasetNavEnv", 300),
 }
 """ID -> (entry point, time limit in steps)."""

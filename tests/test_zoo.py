@@ -41,7 +41,7 @@ from sb3_aux.zoo import (
     method_config_path,
 )
 
-ENV_IDS = ("VisNav-House-v0", "VisNav-Real-v0")
+ENV_IDS = ("VisNav-House-v0", "VisNav-Room-v0", "VisNav-Real-v0")
 TABLE1 = {"n_envs": 16, "n_steps": 20, "gamma": 0.99, "learning_rate": 7e-4, "learning_rate_decay_frames": 4e7,
           "ent_coef": 0.001, "vf_coef": 0.5, "max_grad_norm": 0.5, "replay_buffer_size": 2000}
 TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4",

@@ -28,6 +28,22 @@ VisNav-House-v0:
   curriculum: {start: 0.05, step: 0.05, threshold: 0.3, window: 500}
   learning_rate_drops: [[0.75, 0.5]]
 
+VisNav-Room-v0:
+  n_timesteps: !!float 8e6
+  policy: NavPolicy
+  aux_tasks: paac
+  n_envs: 16
+  n_steps: 20
+  gamma: 0.99
+  learning_rate: !!float 7e-4
+  learning_rate_decay_frames: !!float 4e7
+  ent_coef: 0.001
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  replay_buffer_size: 2000
+  # DMHouse's room (issue 56): the default recipe's schedules, AuxA2C's defaults (the room renders
+  # its images unaugmented).
+
 VisNav-Real-v0:
   n_timesteps: !!float 1e7
   policy: NavPolicy

@@ -69,7 +69,8 @@ the last 1M of 4M)."""
 SCHEDULE_OPTIONS = ("curriculum", "augmentation_start", "learning_rate_drops")
 """The default recipe's schedules: a model saved before they existed trained without them."""
 
-PAPER_TRAINING_FRAMES: dict[str, int] = {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000}
+PAPER_TRAINING_FRAMES: dict[str, int] = {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000,
+                                         "VisNav-Room-v0": 8_000_000}
 """The paper's training budget per environment id (``learn()`` without an argument)."""
 
 

@@ -74,7 +74,7 @@ class NavFeatureShapes(NamedTuple):
 
 def check_navigation_space(observation_space: spaces.Space) -> None:
     """Fail clearly unless the space is a navigation Dict space (docs/ENVIRONMENTS.md)."""
-    fix = "use an sb3-aux environment (VisNav-House-v0, VisNav-Real-v0) or one with the same observation space"
+    fix = "use an sb3-aux environment (VisNav-Real-v0, VisNav-House-v0, VisNav-Room-v0) or one with the same observation space"
     if not isinstance(observation_space, spaces.Dict):
         raise ValueError(f"NavPolicy needs a Dict observation space with {POLICY_INPUT_KEYS}, got {observation_space}: {fix}.")
     missing = [key for key in POLICY_INPUT_KEYS if key not in observation_space.spaces]

@@ -33,6 +33,26 @@ VisNav-House-v0:
   max_grad_norm: 0.5
   replay_buffer_size: 2000
 
+VisNav-Room-v0:
+  n_timesteps: !!float 8e6
+  policy: NavPolicy
+  # The paper's reward and no schedule of the default recipe's (AuxA2C's defaults since it):
+  env_kwargs:
+    wrong_terminate_reward: -0.1
+  curriculum: null
+  augmentation_start: null
+  learning_rate_drops: null
+  aux_tasks: unreal
+  n_envs: 16
+  n_steps: 20
+  gamma: 0.99
+  learning_rate: !!float 7e-4
+  learning_rate_decay_frames: !!float 4e7
+  ent_coef: 0.001
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  replay_buffer_size: 2000
+
 VisNav-Real-v0:
   n_timesteps: !!float 1e7
   policy: NavPolicy
