@@ -80,7 +80,7 @@ def test_defaults_are_the_papers_learner_with_the_default_recipe(room_dataset) -
 
 
 def test_paper_budget_by_environment_id(room_dataset) -> None:  # noqa: F811
-    assert PAPER_TRAINING_FRAMES == {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000}
+    assert PAPER_TRAINING_FRAMES == {"VisNav-Real-v0": 10_000_000, "VisNav-House-v0": 8_000_000, "VisNav-Room-v0": 8_000_000}
     model = small_learner(room_dataset, "paac")
     assert paper_training_frames(model.env) == 10_000_000
     bare = DummyVecEnv([lambda: DatasetNavEnv(**room_env_kwargs(room_dataset))])

@@ -493,7 +493,7 @@ def command_lines(dataset: Path, folder: Path) -> list[tuple[list[str], str]]:
         (["evaluate", "--env", "VisNav-Real-v0", "--agent", "shortest_path", "--env-kwargs", '{"bogus": 1}'],
          "VisNav-Real-v0 takes no keyword 'bogus'"),
         (["evaluate", "--env", "CartPole-v1", "--agent", "shortest_path"],
-         r"sb3-aux evaluate measures navigation in \['VisNav-House-v0', 'VisNav-Real-v0'\], not 'CartPole-v1'"),
+         r"sb3-aux evaluate measures navigation in \['VisNav-House-v0', 'VisNav-Real-v0', 'VisNav-Room-v0'\], not 'CartPole-v1'"),
         (["dataset", "info", str(folder / "none.hdf5")], "none.hdf5' does not exist; pass the path of a compiled .hdf5 file"),
         (["dataset", "info", str(dataset), "--out-dir", str(dataset)], r"the pictures' folder .*room.hdf5 is a file: give a folder \(--out-dir\)"),
         (["dataset", "import", str(folder / "nofolder"), "--out", str(folder / "o.hdf5")], "has no info.txt .*one line per capture"),

@@ -38,6 +38,20 @@ def test_the_recipe_file_holds_what_its_runs_train(reproduce_paper):
     assert recipe["hyperparams"] == recipe["method_hyperparams"] == {} and recipe["curriculum"] is None
 
 
+@pytest.mark.parametrize("path", sorted((ROOT / "experiments").glob("*.yml")), ids=lambda path: path.stem)
+def test_every_experiment_file_of_a_table_reads_and_sets_up_its_runs(reproduce_paper, path):
+    """experiments/*.yml (the log's blocks are tests/test_results.py's): a key that is no key, or a value
+    no run can take, fails here, not when the run starts."""
+    args = experiments.parse_arguments(reproduce_paper.argument_parser(), ["--experiment", str(path)])
+
+    def refuse(message):
+        raise AssertionError(message)
+
+    setup = experiments.setup(args, refuse)
+    assert set(setup.labels) == set(args.methods) and all(label.endswith("-recipe") for label in setup.labels.values())
+    assert all(plan.frames >= 5_000_000 for plan in setup.plans.values())
+
+
 def test_the_command_line_picks_runs_of_the_file_and_keeps_their_own_settings(reproduce_paper):
     ours = parsed(reproduce_paper, ["--experiment", str(ABLATION), "--methods", "ours", "--seeds", "4"])
     assert ours["methods"] == ["ours"] and ours["seeds"] == [4] and ours["frames"] == 1e6
