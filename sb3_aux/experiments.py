@@ -714,16 +714,19 @@ class Report:
 
     def train_or_load(self, label: str, env_id: str, method: str | None = None,
                       pretrained: Sequence[runs.Run] = ()) -> list[runs.Run]:
-        """The finished runs of method ``label`` (``method`` and ``pretrained`` are the training's:
-        the experiment's runs say what they fine-tuned), one per seed of its experiment.
+        """The finished runs of the experiment's method ``label``, one per seed of its experiment.
+        A plan's other arguments have no place here: a run's label is its method's, and an
+        experiment's fine-tunes are its own runs (its ``fine_tune`` key), found as these are.
 
-        :raises ValueError: for a method or environment the experiment does not have, or a seed
-            the records lack, naming what they hold
+        :raises ValueError: for a method or environment the experiment does not have, another
+            ``method`` or a ``pretrained`` run, or a seed the records lack, naming what they hold
         """
-        method = method or label
-        if method not in self.setup.labels or env_id not in self.setup.plans:
+        if label not in self.setup.labels or env_id not in self.setup.plans or (method or label) != label or pretrained:
             raise ValueError(f"{self.experiment.experiment} trains {sorted(self.setup.labels)} on "
-                             f"{sorted(self.setup.plans)}, not {label} on {env_id}")
+                             f"{sorted(self.setup.plans)}, each from scratch or as its fine_tune key says, not "
+                             f"{label} on {env_id}{f' as {method}' if method and method != label else ''}"
+                             f"{' from the given pretrained runs' if pretrained else ''}")
+        method = label
         plan = self.setup.plans[env_id]
         found = {run.seed: run for run in runs.find_runs(plan.log_root, self.setup.labels[method], env_id)
                  if run.frames == plan.frames and run.finished}

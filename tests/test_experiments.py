@@ -140,8 +140,10 @@ def test_a_report_reads_the_experiments_archived_runs_and_their_cached_evaluatio
     references = report.references("VisNav-Real-v0")
     assert references["Shortest path"].summary()["SR"] == 1.0 and len(references["Random"].episodes) == 1000
     with pytest.raises(ValueError, match=r"trains \['ours', 'ours_no_att', 'ours_no_att_dyn'\] on "
-                                         r"\['VisNav-Real-v0'\], not paac on VisNav-Real-v0"):
+                                         r"\['VisNav-Real-v0'\], each from scratch or as its fine_tune key says, not paac on VisNav-Real-v0"):
         report.train_or_load("paac", "VisNav-Real-v0")
+    with pytest.raises(ValueError, match="not ours-finetuned on VisNav-Real-v0 as ours from the given pretrained runs"):
+        report.train_or_load("ours-finetuned", "VisNav-Real-v0", method="ours", pretrained=ours)
     with pytest.raises(ValueError, match="holds no finished VisNav-Real-v0 run of 1,000,000 frames with seed 1, 2, 3"):
         experiments.Report(ABLATION, tmp_path).train_or_load("ours", "VisNav-Real-v0")
     (tmp_path / "bad.yml").write_text("frame: 1000\n")
