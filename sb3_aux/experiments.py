@@ -256,7 +256,7 @@ def hyperparameter_label(overrides: dict) -> str:
 def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
                  distinct_goals: bool = False, augment: bool = True,
                  augmentation: Mapping | None = None, collision_reward: float | None = None) -> tuple[dict, str]:
-    """The environment keywords of every run (training and evaluation) that the flags set, and
+    """The environment keywords of every run (training and evaluation) that an experiment's keys set, and
     the run-label suffix that names them (``-wrong<R>``, ``-collide<R>``, ``-res<R>``, ``-distinct``,
     ``-noaug``, ``-aug_<field><value>``); none by default. ``augmentation``'s ranges become lists,
     as a run's args.yml gives them back."""
@@ -284,8 +284,7 @@ def env_settings(wrong_terminate_reward: float | None, resolution: int | None,
 
 
 PER_METHOD_KEYS = ("method_seeds", "method_hyperparams")
-
-
+"""The keys that hold one value per method, kept for the methods the command line picks."""
 RUN_DEFAULTS = {"methods": list(runs.METHOD_TITLES), "seeds": [1, 2], "log_root": Path("runs/paper"),
                 "results": Path("docs/LOG.md"), "threads": 1}
 """The run options of an experiment whose file and command line leave them out."""
