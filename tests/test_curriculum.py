@@ -27,12 +27,14 @@ def test_curriculum_moves_and_logs_complexity(room_dataset) -> None:  # noqa: F8
 
 
 
-def _drive(model: AuxA2C, callback: SuccessGatedCurriculumCallback, agent, steps: int) -> list[tuple[float, int]]:
+def _drive(model: AuxA2C, callback: SuccessGatedCurriculumCallback, agent, steps: int,
+           total_timesteps: int | None = None) -> list[tuple[float, int]]:
     """Step ``model.env`` with ``agent`` through the callback's hooks as a rollout collection calls
-    them; returns (tau, episodes finished so far) at every rollout start."""
+    them, in a run of ``total_timesteps`` frames (default: the steps taken); returns (tau, episodes
+    finished so far) at every rollout start."""
     model.learn(model.n_steps * model.n_envs)  # sets up the model's logger and env
     callback.init_callback(model)
-    callback.on_training_start(locals(), globals())
+    callback.on_training_start({"total_timesteps": total_timesteps or steps * model.n_envs}, globals())
     observation, finished, rollout_starts = model.env.reset(), 0, []
     for step in range(steps):
         if step % model.n_steps == 0:
@@ -139,14 +141,15 @@ def test_fixed_curriculum_rejects_bad_settings(kwargs: dict, message: str) -> No
     assert message in str(error.value)
 
 
-def test_success_gate_waits_for_hold_frames(room_dataset) -> None:  # noqa: F811
-    """The same successes that raise tau three times (test above) raise it not at all before hold_frames."""
+def test_success_gate_waits_for_its_hold(room_dataset) -> None:  # noqa: F811
+    """The same successes that raise tau three times (test above) raise it not at all during the
+    hold: 800 frames of a run of 1,000 (2 envs x 400 steps, held for 0.9 of them)."""
     model = small_learner(room_dataset, "paac")
-    gate = SuccessGatedCurriculumCallback(start=0.1, end=1.0, step=0.4, threshold=0.9, window=4, hold_frames=10**6)
-    _drive(model, gate, ShortestPathAgent(model.env), steps=400)
+    gate = SuccessGatedCurriculumCallback(start=0.1, end=1.0, step=0.4, threshold=0.9, window=4, hold_until=0.9)
+    _drive(model, gate, ShortestPathAgent(model.env), steps=400, total_timesteps=1000)
     assert gate.raised_at == [] and gate.tau == pytest.approx(0.1)
-    with pytest.raises(ValueError, match="hold_frames must be"):
-        SuccessGatedCurriculumCallback(hold_frames=-1)
+    with pytest.raises(ValueError, match="hold_until must be"):
+        SuccessGatedCurriculumCallback(hold_until=-1)
 
 
 @pytest.mark.parametrize("start_frames, augmented", [(20, True), (1000, False)])
@@ -188,13 +191,16 @@ class _RolloutStarts(BaseCallback):
 
 
 def test_the_learner_runs_the_default_recipes_schedules_itself(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac", augment=True)  # the defaults: a success gate from tau 0.1 due
-    # at tau 1 by half the frames, and the images of augmenting environments as stored until it opens at tau 1
+    model = small_learner(room_dataset, "paac", augment=True)  # the defaults: a success gate from tau 0.1 due at
+    # tau 1 by half the frames, and the images of augmenting environments as stored until it opens at tau 1, or
+    # until 80% of the frames. Rollouts start at 0, 10, 20, 30 and 40 frames of 50: the ramp is due at 0.1,
+    # 0.1 + 9 x 10/25 -> 0.4, 0.1 + 9 x 20/25 -> 0.8, and 1; augmented from 40 frames.
     starts = _RolloutStarts()
-    model.learn(40, callback=starts)  # rollouts start at 0, 10, 20 and 30 frames
-    assert starts.seen == [(pytest.approx(tau), False) for tau in (0.1, 0.5, 1.0, 1.0)]  # no 500 episodes yet
+    model.learn(50, callback=starts)
+    assert starts.seen == [(pytest.approx(tau), augmented)  # no 500 episodes yet: the ramp and the deadline alone
+                           for tau, augmented in ((0.1, False), (0.4, False), (0.8, False), (1.0, False), (1.0, True))]
     assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(1.0)
-    assert model.logger.name_to_value["augmentation/on"] == 0.0
+    assert model.logger.name_to_value["augmentation/on"] == 1.0
 
 
 def test_augmentation_from_a_share_of_the_frames(room_dataset) -> None:  # noqa: F811
@@ -223,6 +229,26 @@ def test_the_gates_last_level_augments_the_images(room_dataset) -> None:  # noqa
             10, callback=SuccessGatedCurriculumCallback(augment_last=True))
 
 
+def test_the_gates_last_level_comes_by_its_deadline_where_the_gate_stays_shut(room_dataset) -> None:  # noqa: F811
+    # A gate that never opens (no window of 10^6 episodes) at tau 1 from the start, due to augment by half
+    # the frames: rollouts at 0, 10, 20 and 30 of 40 frames show the images as stored, stored, augmented, augmented.
+    model = small_learner(room_dataset, "paac", curriculum=None, augmentation_start=None)
+    gate = SuccessGatedCurriculumCallback(start=1.0, threshold=0.9, window=10**6, augment_last=True, augment_by=0.5)
+    starts = _RolloutStarts()
+    model.learn(40, callback=[gate, starts])
+    assert [augmented for _, augmented in starts.seen] == [False, False, True, True] and gate.augmenting
+    # The learner's option: the first of the gate and a fraction (the default recipe's pair, at half the frames).
+    model = small_learner(room_dataset, "paac", augment=True, curriculum={"start": 1.0, "window": 10**6},
+                          augmentation_start=["curriculum", 0.5])
+    starts = _RolloutStarts()
+    model.learn(40, callback=starts)
+    assert [augmented for _, augmented in starts.seen] == [False, False, True, True]
+    with pytest.raises(ValueError, match="augment_by is the deadline of augment_last's level"):
+        SuccessGatedCurriculumCallback(augment_by=0.5)
+    with pytest.raises(ValueError, match=r"augment_by must be a number in \[0, 1\], got 2"):
+        SuccessGatedCurriculumCallback(augment_last=True, augment_by=2)
+
+
 def test_the_learner_refuses_a_second_curriculum_or_augmentation_schedule(room_dataset) -> None:  # noqa: F811
     model = small_learner(room_dataset, "paac", augment=True)
     with pytest.raises(ValueError, match=r"\['CurriculumCallback'\] set what AuxA2C's curriculum=.* give curriculum=None"):
@@ -235,7 +261,7 @@ def test_the_learner_refuses_a_second_curriculum_or_augmentation_schedule(room_d
 
 @pytest.mark.parametrize("built, message", [
     ({"complexity": 0.3}, r"built with complexity=\[0.3\], which AuxA2C's curriculum=.* give curriculum=None"),
-    ({"augment": False}, r"built with augment=\[False\], which AuxA2C's augmentation_start='curriculum' would "
+    ({"augment": False}, r"built with augment=\[False\], which AuxA2C's augmentation_start=\['curriculum', 0.8\] would "
                          r"override; give augmentation_start=None \(YAML: augmentation_start: null\)")])
 def test_the_learner_refuses_to_override_how_the_environments_were_built(room_dataset, built, message) -> None:  # noqa: F811
     model = AuxA2C("NavPolicy", "VisNav-Real-v0", aux_tasks="paac", n_envs=2, n_steps=5, device="cpu",
@@ -285,5 +311,11 @@ def test_the_gates_deadline_raises_tau_on_a_ramp_the_learner_cannot_hold_back(ro
     starts = _RolloutStarts()
     uneven.learn(40, callback=starts)
     assert [tau for tau, _ in starts.seen] == pytest.approx([0.1, 0.5, 1.0, 1.0])
-    with pytest.raises(ValueError, match=r"full_difficulty_by is a fraction of the run's frames in \(0, 1\]"):
+    # Held for a quarter of the frames (to 10 of 40), then due at full difficulty by half of them (20):
+    # 0.1 at 0 and 10, 1 from 20.
+    held = small_learner(room_dataset, "paac", curriculum={**gate, "hold_until": 0.25})
+    starts = _RolloutStarts()
+    held.learn(40, callback=starts)
+    assert [tau for tau, _ in starts.seen] == pytest.approx([0.1, 0.1, 1.0, 1.0])
+    with pytest.raises(ValueError, match=r"full_difficulty_by is a fraction of the run's frames in \(hold_until, 1\]"):
         SuccessGatedCurriculumCallback(full_difficulty_by=0)

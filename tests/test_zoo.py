@@ -79,7 +79,7 @@ def test_one_file_per_method_and_configuration_with_table1_values():
             assert "env_kwargs" not in recipe[env_id] and "callback" not in recipe[env_id]
         # The dataset's recipe is AuxA2C's defaults, spelled out (the one-liner trains what the command does).
         assert {key: recipe["VisNav-Real-v0"][key] for key in RECIPE_KEYS[:3]} == {
-            "curriculum": defaults["curriculum"].default, "augmentation_start": defaults["augmentation_start"].default,
+            "curriculum": defaults["curriculum"].default, "augmentation_start": list(defaults["augmentation_start"].default),
             "learning_rate_drops": [list(drop) for drop in defaults["learning_rate_drops"].default]}
 
 
@@ -135,7 +135,7 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     assert main([
         "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "40", "-f", str(logs), "--seed", "1",
         "--eval-freq", "-1", "--log-interval", "1", "-tb", str(tensorboard), "-params", *TINY_LEARNER,
-        "aux_weights:{'depth_prediction': 0.2}", "augmentation_start:'curriculum'",  # the default recipe as it is,
+        "aux_weights:{'depth_prediction': 0.2}", "augmentation_start:['curriculum', 0.8]",  # the default recipe,
         "--env-kwargs", *zoo_env_kwargs(room_dataset), "augment:True",           # on augmenting environments
     ]) == 0
     run = logs / "aux_a2c" / "VisNav-Real-v0_1"  # rl-zoo3's -f layout
@@ -152,7 +152,7 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     assert model.num_timesteps == 40 and model.n_envs == 2
     assert model.aux_task_config == resolve_aux_tasks("ours", {"depth_prediction": 0.2})
     # The default recipe's schedules ran: tau on the deadline's ramp to 1 at half the frames (no window of 500
-    # episodes yet), and the images as stored (augmented only once the gate opens at tau 1).
+    # episodes yet), and the images as stored (augmented once the gate opens at tau 1, or from 32 frames).
     (events,) = (tensorboard / "VisNav-Real-v0").glob("AuxA2C_1")
     accumulator = EventAccumulator(str(events))
     accumulator.Reload()

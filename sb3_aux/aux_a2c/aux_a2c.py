@@ -60,9 +60,12 @@ ramp that reaches full difficulty at half the frames (on small grids the gate al
 for 90% of a run, docs/AUX_A2C.md)."""
 AFTER_CURRICULUM = "curriculum"
 """``augmentation_start`` for images augmented once the curriculum's gate opens at full difficulty."""
-DEFAULT_AUGMENTATION_START = AFTER_CURRICULUM
+DEFAULT_AUGMENTATION_START = (AFTER_CURRICULUM, 0.8)
 """The default recipe shows the images as stored until the learner masters full difficulty on them,
-augmented ones after (LOG 43-46 and 50-54)."""
+augmented ones after (LOG 43-46 and 50-54), and from 80% of the frames at the latest: on the bundled
+dataset, where a confusable share of the goal views holds the training success rate near 0.6 (LOG
+39-40), the gate's 0.7 at full difficulty had not come after 4M frames, and runs trained on the stored
+images only were evaluated on augmented ones."""
 DEFAULT_LEARNING_RATE_DROPS = ((0.75, 0.5),)
 """The default recipe halves the learning rate for the last quarter of the frames (LOG 53-54, 61:
 the last 1M of 4M)."""
@@ -301,17 +304,41 @@ def _checked_learning_rate_drops(drops: Sequence[Sequence[float]] | None) -> lis
     return checked
 
 
-def _checked_augmentation_start(start: float | str | None, curriculum: dict[str, Any] | None) -> float | str | None:
-    """``augmentation_start``: :data:`AFTER_CURRICULUM`, a fraction of the frames to train, or None.
+AugmentationStart = float | str | tuple | list | None
+"""``augmentation_start``: ``"curriculum"``, a fraction of the frames, both (the first of them), or None."""
 
-    :raises ValueError: it is none of these, or :data:`AFTER_CURRICULUM` without a curriculum
+
+def _augmentation_triggers(start: AugmentationStart) -> tuple[bool, float | None]:
+    """Whether ``augmentation_start`` waits for the curriculum's gate, and the fraction of the frames
+    from which it augments at the latest (None: no such fraction)."""
+    if start is None:
+        return False, None
+    triggers = list(start) if isinstance(start, (list, tuple)) else [start]
+    fractions = [trigger for trigger in triggers if trigger != AFTER_CURRICULUM]
+    return AFTER_CURRICULUM in triggers, (fractions[0] if fractions else None)
+
+
+def _checked_augmentation_start(start: AugmentationStart, curriculum: dict[str, Any] | None) -> AugmentationStart:
+    """``augmentation_start``: :data:`AFTER_CURRICULUM`, a fraction of the frames to train, the pair of
+    them (whichever comes first; returned as a list), or None.
+
+    :raises ValueError: it is none of these, or waits for the curriculum without one
     """
-    if start == AFTER_CURRICULUM:
-        if curriculum is None:
-            raise ValueError(f"augmentation_start={AFTER_CURRICULUM!r} waits for the curriculum, and curriculum is None: "
-                             "give a fraction of the frames (e.g. 0.5) or None (the environments' own augment)")
-    elif start is not None:
-        check_number(f"augmentation_start ({AFTER_CURRICULUM!r}, or a fraction of the frames to train)", start, 0, 1)
+    if start is None:
+        return None
+    if isinstance(start, (list, tuple)):
+        if len(start) != 2 or list(start).count(AFTER_CURRICULUM) != 1:
+            raise ValueError(f"augmentation_start as a list is [{AFTER_CURRICULUM!r}, fraction] (augmented from "
+                             f"whichever comes first: the gate at full difficulty, or that fraction of the frames), "
+                             f"got {start!r}")
+        start = list(start)
+    waits, fraction = _augmentation_triggers(start)
+    if waits and curriculum is None:
+        raise ValueError(f"augmentation_start={start!r} waits for the curriculum, and curriculum is None: "
+                         "give a fraction of the frames (e.g. 0.5) or None (the environments' own augment)")
+    if fraction is not None:
+        check_number(f"augmentation_start ({AFTER_CURRICULUM!r}, a fraction of the frames to train, or the two in "
+                     "a list)", fraction, 0, 1)
     return start
 
 
@@ -325,8 +352,9 @@ def _checked_curriculum(curriculum: dict[str, Any] | None) -> dict[str, Any] | N
     if not isinstance(curriculum, dict):
         raise ValueError(f"curriculum must be a dict of SuccessGatedCurriculumCallback options (e.g. {DEFAULT_CURRICULUM}) "
                          f"or None for no curriculum, got {curriculum!r}")
-    # augment_last is augmentation_start's to set.
-    options = set(inspect.signature(SuccessGatedCurriculumCallback.__init__).parameters) - {"self", "verbose", "augment_last"}
+    # augment_last and augment_by are augmentation_start's to set.
+    options = (set(inspect.signature(SuccessGatedCurriculumCallback.__init__).parameters)
+               - {"self", "verbose", "augment_last", "augment_by"})
     unknown = sorted(set(curriculum) - options)
     if unknown:
         raise ValueError(f"curriculum: unknown option(s) {unknown}; SuccessGatedCurriculumCallback takes {sorted(options)}")
@@ -417,15 +445,17 @@ class AuxA2C(A2C):
         call's frames is trained, the learning rate is further multiplied by ``factor`` (the default
         ``[[0.75, 0.5]]``: half for the last quarter); None: no drops
     :param curriculum: options of the :class:`~sb3_aux.common.callbacks.SuccessGatedCurriculumCallback`
-        that every ``learn`` call runs (the default: tau from 0.1, up 0.1 whenever 500 training
-        episodes at the current tau succeed at 0.7, and at full difficulty by half the frames at the
-        latest); applied to environments with
+        that every ``learn`` call runs (the default: tau 0.1 for the first fifth of the frames, then up
+        0.1 whenever 500 training episodes at the current tau succeed at 0.7, and at full difficulty by
+        half the frames at the latest); applied to environments with
         ``set_complexity`` (the sb3-aux envs), others are left at their own difficulty. None: no
         curriculum (e.g. to give a ``CurriculumCallback`` of your own, as the paper's configuration does)
     :param augmentation_start: when the environments start to show augmented images, the images as
-        stored before: ``"curriculum"`` (the default) once the curriculum's gate opens at full
-        difficulty (its last level), or a fraction of the ``learn`` call's frames (an
-        :class:`~sb3_aux.common.callbacks.AugmentationScheduleCallback`). Applied to environments with
+        stored before: ``"curriculum"`` once the curriculum's gate opens at full difficulty (its last
+        level), a fraction of the ``learn`` call's frames (an
+        :class:`~sb3_aux.common.callbacks.AugmentationScheduleCallback`), or both,
+        ``["curriculum", fraction]``: whichever comes first (the default ``("curriculum", 0.8)``).
+        Applied to environments with
         ``set_augment`` (``VisNav-Real-v0``), others are left as they are. None: the environments'
         own ``augment`` throughout
     :param n_steps: rollout length per environment
@@ -470,7 +500,7 @@ class AuxA2C(A2C):
         learning_rate_decay_frames: float | None = 4e7,
         learning_rate_drops: Sequence[Sequence[float]] | None = DEFAULT_LEARNING_RATE_DROPS,
         curriculum: dict[str, Any] | None = DEFAULT_CURRICULUM,
-        augmentation_start: float | str | None = DEFAULT_AUGMENTATION_START,
+        augmentation_start: AugmentationStart = DEFAULT_AUGMENTATION_START,
         n_steps: int = 20,
         gamma: float = 0.99,
         ent_coef: float = 0.001,
@@ -901,8 +931,9 @@ class AuxA2C(A2C):
         if gated:
             gate = next((c for c in self._schedules if isinstance(c, SuccessGatedCurriculumCallback)), None)
             schedules.append(self._curriculum_gate() if gate is None or fresh else gate)
-        if augments and self.augmentation_start != AFTER_CURRICULUM:
-            schedules.append(AugmentationScheduleCallback(round(self.augmentation_start * budget)))
+        waits_for_the_gate, fraction = _augmentation_triggers(self.augmentation_start)
+        if augments and not waits_for_the_gate:  # else the gate's last level, with the fraction as its deadline
+            schedules.append(AugmentationScheduleCallback(round(fraction * budget)))
         self._schedules = schedules
         return schedules
 
@@ -927,8 +958,10 @@ class AuxA2C(A2C):
         """A new gate of ``curriculum``, with augmentation as its last level where ``augmentation_start``
         asks for that and the environments augment."""
         assert self.curriculum is not None and self.env is not None
-        augment_last = self.augmentation_start == AFTER_CURRICULUM and self.env.has_attr("set_augment")
-        return SuccessGatedCurriculumCallback(**self.curriculum, augment_last=augment_last, verbose=self.verbose)
+        waits_for_the_gate, fraction = _augmentation_triggers(self.augmentation_start)
+        augment_last = waits_for_the_gate and self.env.has_attr("set_augment")
+        return SuccessGatedCurriculumCallback(**self.curriculum, augment_last=augment_last,
+                                              augment_by=fraction if augment_last else None, verbose=self.verbose)
 
     def save(
         self,

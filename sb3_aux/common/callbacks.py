@@ -91,17 +91,23 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     :param step: how much tau rises each time the gate opens (> 0)
     :param threshold: training success rate that opens the gate, in (0, 1]
     :param window: episodes at the current tau that the success rate is taken over (>= 1)
-    :param hold_frames: the gate stays shut until this many frames (``model.num_timesteps``) are
-        trained: tau is held at ``start`` for a first phase, then rises as the learner succeeds
-    :param full_difficulty_by: a deadline, as a fraction of the run's frames (``total_timesteps`` of
-        its ``learn`` call, counted from the run's start): tau rises at least as fast as a linear
-        ramp from ``start`` at the first frame to ``end`` at that fraction (on the grid of ``step``),
+    :param hold_until: a first phase held at ``start``, as a fraction of the run's frames
+        (``total_timesteps`` of its ``learn`` call, counted from the run's start), in [0, 1): the gate
+        stays shut and the deadline's ramp waits until then, so the learner masters the easiest
+        tasks before any rise
+    :param full_difficulty_by: a deadline, as a fraction of the run's frames (counted as for
+        ``hold_until``), in (``hold_until``, 1]: tau rises at least as fast as a linear ramp from
+        ``start`` at the end of the hold to ``end`` at that fraction (on the grid of ``step``),
         whatever the success rate, so that a learner the gate would hold trains on the full task for
         the rest of the run; None: tau rises only when the gate opens
     :param augment_last: one more level after ``end``: the environments show the images as stored
         (``set_augment(False)``, ``VisNav-Real-v0``) until the gate opens at ``end``, augmented ones
         after (logged as ``augmentation/on``); the learner masters each difficulty on clean images
         before it must see through A2C-VN's augmentation
+    :param augment_by: with ``augment_last``, a deadline for that level, as a fraction of the run's
+        frames (counted as for ``hold_until``): the images are augmented from then on even where the
+        gate has not opened at ``end`` (a task whose training success stays below ``threshold``);
+        None: only once it opens
     """
 
     def __init__(
@@ -111,9 +117,10 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         step: float = 0.1,
         threshold: float = 0.4,
         window: int = 500,
-        hold_frames: int = 0,
+        hold_until: float = 0.0,
         full_difficulty_by: float | None = None,
         augment_last: bool = False,
+        augment_by: float | None = None,
         verbose: int = 0,
     ):
         super().__init__(verbose)
@@ -121,9 +128,11 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             for name, value in (("start", start), ("end", end), ("step", step), ("threshold", threshold)):
                 check_number(name, value, 0, 1 if name != "step" else None)
             check_count("window", window)
-            check_number("hold_frames", hold_frames, 0)
+            check_number("hold_until", hold_until, 0, 1)
             if full_difficulty_by is not None:
                 check_number("full_difficulty_by", full_difficulty_by, 0, 1)
+            if augment_by is not None:
+                check_number("augment_by", augment_by, 0, 1)
         except ValueError as error:
             raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from None
         # Past the ranges checked above: what 0 (or start above end) cannot be.
@@ -133,15 +142,25 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             raise ValueError(f"SuccessGatedCurriculumCallback: step must be > 0, got {step}")
         if threshold == 0.0:
             raise ValueError(f"SuccessGatedCurriculumCallback: threshold must lie in (0, 1], got {threshold}")
-        if full_difficulty_by == 0.0:
+        if hold_until == 1.0:
+            raise ValueError("SuccessGatedCurriculumCallback: hold_until is a fraction of the run's frames in [0, 1) "
+                             "(1 would hold tau at start for the whole run); got 1")
+        if full_difficulty_by is not None and full_difficulty_by <= hold_until:
             raise ValueError(f"SuccessGatedCurriculumCallback: full_difficulty_by is a fraction of the run's frames in "
-                             f"(0, 1], or None for no deadline; got {full_difficulty_by}")
-        self.hold_frames = hold_frames
+                             f"(hold_until, 1] = ({hold_until:g}, 1], or None for no deadline; got {full_difficulty_by}")
+        self.hold_until = hold_until
         self.full_difficulty_by = full_difficulty_by
-        self._deadline_frames: float | None = None  # full_difficulty_by of this learn call's total frames
+        self._hold_frames = 0.0  # hold_until and full_difficulty_by of this learn call's total frames
+        self._deadline_frames: float | None = None
+        if augment_by is not None and not augment_last:
+            raise ValueError("SuccessGatedCurriculumCallback: augment_by is the deadline of augment_last's level; "
+                             "give augment_last=True or leave augment_by None")
         self.augment_last = augment_last
+        self.augment_by = augment_by
+        self._augment_frames: float | None = None
         self.augmenting = False
-        """Whether the gate has opened at ``end`` (with ``augment_last``: the images are augmented)."""
+        """Whether the gate has opened at ``end`` or ``augment_by`` has come (with ``augment_last``: the images are
+        augmented)."""
         self.start = self.tau = start
         self.end = end
         self.step = step
@@ -159,8 +178,12 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     def _on_training_start(self) -> None:
         if self._counts is None or len(self._counts) != self.training_env.num_envs:  # else restored by load_state_dict
             self._counts = np.zeros(self.training_env.num_envs, dtype=bool)
-        if self.full_difficulty_by is not None:  # SB3's total_timesteps counts from the run's start, also when resumed
+        # SB3's total_timesteps counts from the run's start, also when resumed.
+        self._hold_frames = self.hold_until * self.locals["total_timesteps"]
+        if self.full_difficulty_by is not None:
             self._deadline_frames = self.full_difficulty_by * self.locals["total_timesteps"]
+        if self.augment_by is not None:
+            self._augment_frames = self.augment_by * self.locals["total_timesteps"]
 
     def state_dict(self) -> dict[str, Any]:
         """tau, the episodes counted at it, its rises, which environments' episodes count, and whether
@@ -177,13 +200,14 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         self._counts = None if state["counts"] is None else state["counts"].copy()
 
     def _on_rollout_start(self) -> None:
-        gate_open = (self.num_timesteps >= self.hold_frames and len(self.successes) == self.successes.maxlen
+        gate_open = (self.num_timesteps >= self._hold_frames and len(self.successes) == self.successes.maxlen
                      and np.mean(self.successes) >= self.threshold)
         # Rounding keeps repeated float steps on the decimal grid: 0.6 + 4 x 0.1 would miss 1.0 by 1e-16.
         raised = min(round(self.tau + self.step, 10), self.end) if gate_open else self.tau
         if self._deadline_frames is not None:
             levels = math.ceil((self.end - self.start) / self.step - 1e-9)  # the rises from start to end
-            due = int(levels * min(1.0, self.num_timesteps / self._deadline_frames) + 1e-9)
+            ramp = (self.num_timesteps - self._hold_frames) / (self._deadline_frames - self._hold_frames)
+            due = int(levels * min(1.0, max(0.0, ramp)) + 1e-9)
             raised = max(raised, min(round(self.start + due * self.step, 10), self.end))
         if raised > self.tau:
             self.tau = raised
@@ -196,6 +220,10 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             self.augmenting = True
             if self.augment_last and self.verbose:
                 print(f"curriculum: augmented images from {self.num_timesteps} frames")
+        if not self.augmenting and self._augment_frames is not None and self.num_timesteps >= self._augment_frames:
+            self.augmenting = True  # the last level's deadline, mastered or not
+            if self.verbose:
+                print(f"curriculum: augmented images from {self.num_timesteps} frames (augment_by)")
         _apply_complexity(self, self.tau)
         if self.augment_last:
             self.training_env.env_method("set_augment", self.augmenting)
