@@ -7,7 +7,8 @@ The readings play 200 episodes of the environment as the command builds it (full
 augmented images: the environment's defaults) with the policy's sampled actions, every 25k frames;
 training stops at the first reading of 0.8 or more. Seed 1 reads 0.42, 0.55, 0.74 and 0.83 at 125k,
 150k, 175k and 200k frames (docs/AUX_A2C.md, "The default recipe"): a change to the learner or the
-recipe that slows it fails here.
+recipe that slows it fails here. Those readings are the trajectory of torch's AVX2 kernels; on a CPU
+with AVX-512 seed 1 takes another one and reads 0.66 at 200k (the same docs section).
 """
 
 from __future__ import annotations
