@@ -17,7 +17,9 @@ calls goes (acting, environment, replay add, update data, update forward, backwa
 other: callbacks, logging) as shares (py-spy: ``pip install -e ".[benchmarks]"``).
 
 Targets (issue 52, same-run ratios): ours >= 2x the baseline; ours >= 0.75 of its floor; ours / paac
->= 0.7; houses >= 0.8x the dataset env.
+>= 0.7; houses >= 0.8x the dataset env. A learner ``PRESET+WEIGHTING`` (e.g. ``ours+gradient_cosine``)
+is the preset with that ``aux_weighting``, and its frames/s are printed against the preset's (issue 57:
+>= 0.75 for the gradient-based weightings, >= 0.95 for the others).
 
     python benchmarks/train_throughput.py [--frames 20000] [--presets ours paac] [--baseline REF]
         [--rounds 2] [--device cpu|cuda|auto] [--env VisNav-Real-v0] [--profile ours]
@@ -103,8 +105,9 @@ def worker(spec: dict) -> dict:
         # the default recipe's schedules are off where the commit has them.
         schedules = {name: None for name in ("curriculum", "augmentation_start")
                      if name in inspect.signature(AuxA2C.__init__).parameters}
-        model = AuxA2C("NavPolicy", spec["env"], aux_tasks=spec["learner"], env_kwargs=env_kwargs, seed=0,
-                       device=spec["device"], **schedules)
+        preset, _, weighting = spec["learner"].partition("+")  # "ours+gradient_cosine": Ours with that weighting
+        model = AuxA2C("NavPolicy", spec["env"], aux_tasks=preset, env_kwargs=env_kwargs, seed=0,
+                       device=spec["device"], **schedules, **({"aux_weighting": weighting} if weighting else {}))
     model.learn(spec["warmup_frames"])
     rates = []
     piece = spec["frames"] // spec["segments"]
@@ -202,7 +205,8 @@ def main() -> None:
     parser.add_argument("--env", default="VisNav-Real-v0", help="environment id (VisNav-Real-v0, VisNav-House-v0)")
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     parser.add_argument("--device", default="cpu", help="cpu, cuda or auto")
-    parser.add_argument("--presets", nargs="*", default=None, help="AuxA2C presets (default: every method)")
+    parser.add_argument("--presets", nargs="*", default=None,
+                        help="AuxA2C presets (default: every method); PRESET+WEIGHTING for a preset with that aux_weighting")
     parser.add_argument("--no-sb3", action="store_true", help=f"leave out SB3's A2C ({SB3_A2C})")
     parser.add_argument("--baseline", metavar="REF", help="git commit to measure beside this tree, interleaved")
     parser.add_argument("--profile", metavar="PRESET", help="profile one preset with py-spy instead of timing")
@@ -263,6 +267,11 @@ def main() -> None:
         print(f"ours / paac: {fps['ours'] / fps['paac']:.2f} (target >= 0.7)")
     if "paac" in fps and SB3_A2C in fps:
         print(f"paac / SB3 A2C: {fps['paac'] / fps[SB3_A2C]:.2f}")
+    for learner in learners:  # issue 57: a weighting's cost against the preset's fixed weights
+        preset, _, weighting = learner.partition("+")
+        if weighting and preset in fps:
+            target = 0.75 if weighting == "gradient_cosine" else 0.95
+            print(f"{learner} / {preset}: {fps[learner] / fps[preset]:.2f} (target >= {target})")
 
 
 if __name__ == "__main__":

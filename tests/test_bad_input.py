@@ -80,6 +80,8 @@ LEARNER_OPTIONS = [
     ("augmentation_start", -0.1, r"augmentation_start .* got -0.1"),
     ("augmentation_start", NAN, r"augmentation_start .* got nan"),
     ("augmentation_start", True, r"augmentation_start .* got True"),
+    ("aux_weighting", "cosine", r"aux_weighting: unknown method 'cosine'; registered: fixed, gradient_cosine"),
+    ("aux_weighting", {"gradient_cosine": {"interval": 0}}, r"aux_weighting 'gradient_cosine': interval must be a whole number >= 1"),
     ("n_steps", 0, "n_steps must be a whole number >= 1, got 0"),
     ("n_steps", -1, "n_steps must be a whole number >= 1, got -1"),
     ("n_steps", 2.5, "n_steps must be a whole number >= 1, got 2.5"),

@@ -78,7 +78,7 @@ def monitor_rows(folder: Path) -> list[list[list[str]]]:
 
 
 def assert_same_state(a: AuxA2C, b: AuxA2C) -> None:
-    for name in ("policy", "aux_tasks"):
+    for name in ("policy", "aux_tasks", "aux_weighting"):
         pa, pb = getattr(a, name).state_dict(), getattr(b, name).state_dict()
         assert pa.keys() == pb.keys()
         for key in pa:

@@ -262,6 +262,15 @@ def test_optimize_on_postgresql_marks_a_killed_worker_s_trial_failed(room_datase
     assert states == ["COMPLETE", "COMPLETE", "FAIL"], states
 
 
+def test_the_weighting_is_a_zoo_key(room_dataset, tmp_path):  # noqa: F811
+    logs = tmp_path / "logs"
+    assert main(["train", "--method", "unreal", "--env", "VisNav-Real-v0", "-n", "20", "-f", str(logs), "--seed", "1",
+                 "--eval-freq", "-1", "-params", *TINY_LEARNER, "aux_weighting:{'gradient_cosine': {'interval': 2}}",
+                 "--env-kwargs", *zoo_env_kwargs(room_dataset)]) == 0
+    model = AuxA2C.load(logs / "aux_a2c" / "VisNav-Real-v0_1" / "VisNav-Real-v0.zip", device="cpu")
+    assert model.aux_weighting_config == {"method": "gradient_cosine", "interval": 2}
+
+
 def test_sigterm_stops_training_and_saves_the_model(room_dataset, tmp_path):  # noqa: F811
     logs = tmp_path / "logs"
     argv = [

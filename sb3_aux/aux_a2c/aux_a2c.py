@@ -38,6 +38,7 @@ from sb3_aux.aux_tasks.base import (
     build_aux_tasks,
     resolve_aux_tasks,
 )
+from sb3_aux.aux_weighting import build_aux_weighting, resolve_aux_weighting
 from sb3_aux.common.checks import check_count, check_number
 from sb3_aux.common import resume
 from sb3_aux.common.callbacks import (
@@ -281,6 +282,11 @@ def _check_setup(policy: str | type[NavPolicy], policy_kwargs: dict[str, Any] | 
                           "fallback); give device='auto' to use CUDA where there is one, quietly", stacklevel=3)
 
 
+def _task_weights(aux_task_config: dict[str, dict[str, Any]]) -> dict[str, float]:
+    """Each task's configured weight, in the config's order."""
+    return {name: options["weight"] for name, options in aux_task_config.items()}
+
+
 def _checked_learning_rate_drops(drops: Sequence[Sequence[float]] | None) -> list[list[float]] | None:
     """``learning_rate_drops`` as ``[[progress, factor], ...]`` (as JSON keeps them in a saved model), or None.
 
@@ -470,6 +476,9 @@ class AuxA2C(A2C):
         with one weight changed: ``aux_tasks="ours", aux_weights={"depth_prediction": 0.2}``
     :param aux_options: ``{task_name: {option: value}}`` replacing some options of ``aux_tasks``, e.g.
         ``{"attention_reconstruction": {"reduction": "sum"}}``
+    :param aux_weighting: how the tasks' losses are weighted (:mod:`sb3_aux.aux_weighting`): ``"fixed"``
+        (their configured weights, the paper's), ``"gradient_cosine"``, ``"uncertainty"``, or
+        ``{name: {option: value}}``; the effective weights are logged as ``aux_weight/<task>``
     :param replay_buffer_size: replay rows kept per environment
     :param replay_batch_size: replay sequences per batch (the shared batch, each own-sampled batch)
     :param replay_batching: ``"shared"``: the replay tasks without their own sampling share one
@@ -509,6 +518,7 @@ class AuxA2C(A2C):
         rms_prop_eps: float = 1e-5,
         aux_tasks: str | dict[str, dict[str, Any]] | None = "ours",
         aux_weights: dict[str, float] | None = None,
+        aux_weighting: str | dict[str, Any] | None = "fixed",
         aux_options: dict[str, dict[str, Any]] | None = None,
         replay_buffer_size: int = 2000,
         replay_batch_size: int = 8,
@@ -537,6 +547,8 @@ class AuxA2C(A2C):
         curriculum = _checked_curriculum(curriculum)
         augmentation_start = _checked_augmentation_start(augmentation_start, curriculum)
         aux_task_config = resolve_aux_tasks(aux_tasks, aux_weights, aux_options)
+        aux_weighting_config = resolve_aux_weighting(aux_weighting)
+        build_aux_weighting(aux_weighting_config, _task_weights(aux_task_config))  # its own checks, before the env
         if isinstance(env, str):
             n_envs = DEFAULT_N_ENVS if n_envs is None else n_envs
             check_count("n_envs", n_envs)
@@ -576,6 +588,7 @@ class AuxA2C(A2C):
         self.augmentation_start = augmentation_start
         self._schedules: list[BaseCallback] = []  # this run's, built by learn() (not saved: a checkpoint holds their state)
         self.aux_task_config = aux_task_config
+        self.aux_weighting_config = aux_weighting_config
         self.replay_buffer_size = replay_buffer_size
         self.replay_batch_size = replay_batch_size
         self.replay_batching = replay_batching
@@ -623,6 +636,7 @@ class AuxA2C(A2C):
         context = AuxTaskContext(self.policy.feature_shapes, int(self.action_space.n), self.gamma, rollout_shapes,
                                  replay_shapes, self.replay_buffer_size)
         self.aux_tasks = build_aux_tasks(self.aux_task_config, context).to(self.device)
+        self.aux_weighting = build_aux_weighting(self.aux_weighting_config, _task_weights(self.aux_task_config)).to(self.device)
         uses_replay = any(task.data_source is DataSource.REPLAY for task in self.aux_tasks.values())
         self.replay_buffer = replay if uses_replay else None
 
@@ -632,7 +646,11 @@ class AuxA2C(A2C):
         )
 
     def _trained_parameters(self) -> list[th.nn.Parameter]:
-        return [*self.policy.parameters(), *self.aux_tasks.parameters()]
+        return [*self.policy.parameters(), *self.aux_tasks.parameters(), *self.aux_weighting.parameters()]
+
+    def _trunk_parameters(self) -> list[th.nn.Parameter]:
+        """The parameters the aux tasks share with the actor-critic: the convs, the FC and the LSTM."""
+        return [*self.policy.features_extractor.parameters(), *self.policy.lstm_actor.parameters()]
 
     def collect_rollouts(
         self,
@@ -772,20 +790,19 @@ class AuxA2C(A2C):
         )
 
     def _aux_losses(self, data: UpdateData, rollout_batch: AuxBatch) -> dict[str, th.Tensor]:
-        """Every task's weighted loss on its batch, by task name, with one trunk pass per distinct
-        batch (the rollout's is ``rollout_batch``); logs ``aux/<name>`` (unweighted, and the task's
-        extras as ``aux/<name>/<key>``) and ``aux/total``."""
+        """Every task's unweighted loss on its batch, by task name, with one trunk pass per distinct
+        batch (the rollout's is ``rollout_batch``; each task reads it through
+        ``aux_weighting.task_batch``); logs ``aux/<name>`` (and the task's extras as ``aux/<name>/<key>``)."""
         losses: dict[str, th.Tensor] = {}
         batches = {id(data.rollout): rollout_batch}
         for name, task_data in data.task_data.items():
             if id(task_data) not in batches:
                 batches[id(task_data)] = self._trunk_pass(task_data)
-            result = self.aux_tasks[name].loss(batches[id(task_data)], self.policy)
+            result = self.aux_tasks[name].loss(self.aux_weighting.task_batch(name, batches[id(task_data)]), self.policy)
             self.logger.record(f"aux/{name}", result.loss.item())
             for key, value in result.logs.items():
                 self.logger.record(f"aux/{name}/{key}", value)
-            losses[name] = self.aux_task_config[name]["weight"] * result.loss
-        self.logger.record("aux/total", sum(loss.item() for loss in losses.values()))
+            losses[name] = result.loss
         return losses
 
     def _record_gradient_shares(self, a2c_loss: th.Tensor, aux_losses: dict[str, th.Tensor]) -> None:
@@ -835,12 +852,16 @@ class AuxA2C(A2C):
         value_loss = ((data.returns - values.flatten()) ** 2).mean()
         entropy_loss = -distribution.entropy().mean()
         a2c_loss = policy_loss + self.ent_coef * entropy_loss + self.vf_coef * value_loss
-        aux_losses = self._aux_losses(data, batch)
-        loss = a2c_loss + sum(aux_losses.values())
+        weighted = self.aux_weighting.combine(a2c_loss, self._aux_losses(data, batch), self._trunk_parameters(),
+                                              self._n_updates)
+        loss = weighted.total
         if not th.isfinite(loss):
-            raise ValueError(self._non_finite_loss_message(policy_loss, value_loss, entropy_loss, aux_losses))
+            raise ValueError(self._non_finite_loss_message(policy_loss, value_loss, entropy_loss, weighted.terms))
+        self.logger.record("aux/total", sum(term.item() for term in weighted.terms.values()))
+        for name, weight in weighted.weights.items():
+            self.logger.record(f"aux_weight/{name}", weight)
         if self.gradient_share_interval is not None and self._n_updates % self.gradient_share_interval == 0:
-            self._record_gradient_shares(a2c_loss, aux_losses)
+            self._record_gradient_shares(a2c_loss, weighted.terms)
         self.logger.record("train/entropy_loss", entropy_loss.item())
         self.logger.record("train/policy_loss", policy_loss.item())
         self.logger.record("train/value_loss", value_loss.item())
@@ -1027,6 +1048,7 @@ class AuxA2C(A2C):
         requested = kwargs.pop("aux_tasks", None)
         requested_weights = kwargs.pop("aux_weights", None)
         requested_options = kwargs.pop("aux_options", None)
+        requested_weighting = kwargs.pop("aux_weighting", None)
         saved_names = _saved_attribute_names(path)
         try:
             model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
@@ -1050,6 +1072,12 @@ class AuxA2C(A2C):
                 f"aux_tasks={requested!r}, aux_weights={requested_weights!r}, aux_options={requested_options!r}. A "
                 "loaded model keeps its tasks and their heads: continue it with the method it was trained with "
                 "(sb3-aux train --method <that method> -i ...), or train the other method from scratch."
+            )
+        if requested_weighting is not None and resolve_aux_weighting(requested_weighting) != model.aux_weighting_config:
+            raise ValueError(
+                f"{path} was trained with aux_weighting {model.aux_weighting_config}, but loading asked for "
+                f"aux_weighting={requested_weighting!r}. A loaded model keeps its weighting and its state: continue "
+                "it with the weighting it was trained with, or train the other weighting from scratch."
             )
         return model
 
@@ -1186,4 +1214,6 @@ class AuxA2C(A2C):
         return [*super()._excluded_save_params(), "_last_lstm_states", "_continues_run", "_schedules"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
-        return ["policy", "policy.optimizer", "aux_tasks"], []
+        # A weighting without state (fixed) is left out: models saved before weightings existed load as they are.
+        stateful = bool(self.aux_weighting.state_dict()) if hasattr(self, "aux_weighting") else False
+        return ["policy", "policy.optimizer", "aux_tasks", *(["aux_weighting"] if stateful else [])], []

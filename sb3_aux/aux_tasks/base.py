@@ -21,6 +21,7 @@ import torch as th
 from torch import nn
 
 from sb3_aux.common.checks import check_number
+from sb3_aux.common.registry import register_in
 
 if TYPE_CHECKING:
     from sb3_aux.aux_a2c.policies import NavFeatures, NavFeatureShapes, NavPolicy
@@ -128,18 +129,7 @@ TaskT = TypeVar("TaskT", bound=type[AuxTask])
 
 def register_aux_task(name: str) -> Callable[[TaskT], TaskT]:
     """Class decorator: make an :class:`AuxTask` subclass available as ``name``."""
-
-    def register(task_class: TaskT) -> TaskT:
-        if not (isinstance(task_class, type) and issubclass(task_class, AuxTask)):
-            raise TypeError(f"register_aux_task({name!r}) decorates AuxTask subclasses, got {task_class!r}")
-        registered = AUX_TASK_REGISTRY.get(name)
-        if registered is not None and registered.__qualname__ != task_class.__qualname__:
-            raise ValueError(f"aux task name {name!r} is already registered to {registered.__qualname__}")
-        task_class.name = name
-        AUX_TASK_REGISTRY[name] = task_class
-        return task_class
-
-    return register
+    return register_in(AUX_TASK_REGISTRY, AuxTask, "aux task", "register_aux_task", name)
 
 
 AuxTaskConfig = dict[str, dict[str, Any]]
