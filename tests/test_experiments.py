@@ -48,8 +48,13 @@ def test_every_experiment_file_of_a_table_reads_and_sets_up_its_runs(reproduce_p
         raise AssertionError(message)
 
     setup = experiments.setup(args, refuse)
-    assert set(setup.labels) == set(args.methods) and all(label.endswith("-recipe") for label in setup.labels.values())
-    assert all(plan.frames >= 5_000_000 for plan in setup.plans.values())
+    assert set(setup.labels) == set(args.methods)
+    if path.stem.startswith("table"):  # the paper's tables: the default command's runs at the paper's budgets
+        assert all(label.endswith("-recipe") for label in setup.labels.values())
+        assert all(plan.frames >= 5_000_000 for plan in setup.plans.values())
+    else:  # issue 57's measurement: one setting, the weighting the only difference, in each run's label
+        weighting = args.hyperparams["aux_weighting"]
+        assert setup.labels == {"ours": f"ours-tau0.1-aux_weighting{weighting}-wrong0-distinct-noaug"}, setup.labels
 
 
 def test_the_command_line_picks_runs_of_the_file_and_keeps_their_own_settings(reproduce_paper):
