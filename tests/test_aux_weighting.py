@@ -3,6 +3,10 @@ learner's option, its logs, and its state through save, load and an exact resume
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 import torch as th
 from aux_helpers import room_dataset, small_learner  # noqa: F401
@@ -18,6 +22,10 @@ from sb3_aux.aux_weighting import (
 )
 from sb3_aux.common import resume
 from sb3_aux.common.callbacks import ResumeCheckpointCallback
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))
+import aux_weight_curves  # noqa: E402
 
 
 def _batch_reading(trunk_output: th.Tensor) -> AuxBatch:
@@ -133,3 +141,19 @@ def test_every_weighting_is_registered_and_bad_options_are_refused_by_name() -> 
     ]:
         with pytest.raises(ValueError, match=message):
             build_aux_weighting(resolve_aux_weighting(spec), {"a": 1.0})
+
+
+def test_the_weights_figure_reads_a_runs_tensorboard_events(room_dataset, tmp_path) -> None:  # noqa: F811
+    model = small_learner(room_dataset, "unreal", aux_weighting="uncertainty", tensorboard_log=str(tmp_path / "tb"))
+    model.learn(40, log_interval=1)
+    (run,) = (tmp_path / "tb").iterdir()
+    curves = aux_weight_curves.weight_curves(run)
+    assert set(curves) == {"pixel_control", "reward_prediction", "value_replay"}
+    # Logged at every update once the replay holds a batch (from 30 frames here), starting at the configured weight.
+    assert curves["value_replay"][0] == [30, 40] and curves["value_replay"][1][0] == pytest.approx(1.0, abs=0.01)
+    figure = tmp_path / "weights.png"
+    subprocess.run([sys.executable, str(BENCHMARKS / "aux_weight_curves.py"), str(run), "--out", str(figure)], check=True,
+                   capture_output=True)
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(SystemExit, match="no aux_weight/<task> scalars"):
+        aux_weight_curves.weight_curves(tmp_path)
