@@ -451,9 +451,9 @@ class AuxA2C(A2C):
         call's frames is trained, the learning rate is further multiplied by ``factor`` (the default
         ``[[0.75, 0.5]]``: half for the last quarter); None: no drops
     :param curriculum: options of the :class:`~sb3_aux.common.callbacks.SuccessGatedCurriculumCallback`
-        that every ``learn`` call runs (the default: tau 0.1 for the first fifth of the frames, then up
-        0.1 whenever 500 training episodes at the current tau succeed at 0.7, and at full difficulty by
-        half the frames at the latest); applied to environments with
+        that every ``learn`` call runs (the default: tau from 0.1, up 0.1 whenever 500 training
+        episodes at the current tau succeed at 0.7, and at full difficulty by half the frames at the
+        latest); applied to environments with
         ``set_complexity`` (the sb3-aux envs), others are left at their own difficulty. None: no
         curriculum (e.g. to give a ``CurriculumCallback`` of your own, as the paper's configuration does)
     :param augmentation_start: when the environments start to show augmented images, the images as
