@@ -725,15 +725,14 @@ class Report:
                              f"{sorted(self.setup.plans)}, each from scratch or as its fine_tune key says, not "
                              f"{label} on {env_id}{f' as {method}' if method and method != label else ''}"
                              f"{' from the given pretrained runs' if pretrained else ''}")
-        method = label
-        plan = self.setup.plans[env_id]
-        found = {run.seed: run for run in runs.find_runs(plan.log_root, self.setup.labels[method], env_id)
+        plan, run_label = self.setup.plans[env_id], self.setup.labels[label]
+        found = {run.seed: run for run in runs.find_runs(plan.log_root, run_label, env_id)
                  if run.frames == plan.frames and run.finished}
-        missing = [seed for seed in self.setup.seeds[method] if seed not in found]
+        missing = [seed for seed in self.setup.seeds[label] if seed not in found]
         if missing:
-            raise ValueError(f"{plan.log_root / self.setup.labels[method]} holds no finished {env_id} run of "
+            raise ValueError(f"{plan.log_root / run_label} holds no finished {env_id} run of "
                              f"{plan.frames:,} frames with seed {', '.join(map(str, missing))}")
-        return [found[seed] for seed in self.setup.seeds[method]]
+        return [found[seed] for seed in self.setup.seeds[label]]
 
     def evaluate(self, method_runs: Sequence[runs.Run]) -> list[NavigationMetrics]:
         """The cached evaluation of each run's final model, as ``reproduce_paper.py`` made it.

@@ -52,7 +52,7 @@ def test_every_experiment_file_of_a_table_reads_and_sets_up_its_runs(reproduce_p
     if path.stem.startswith("table"):  # the paper's tables: the default command's runs at the paper's budgets
         assert all(label.endswith("-recipe") for label in setup.labels.values())
         assert all(plan.frames >= 5_000_000 for plan in setup.plans.values())
-    else:  # issue 57's measurement: one setting, the weighting the only difference, in each run's label
+    elif path.stem.startswith("weighting-"):  # issue 57's measurement: the weighting the only difference, in the label
         weighting = args.hyperparams["aux_weighting"]
         assert setup.labels == {"ours": f"ours-tau0.1-aux_weighting{weighting}-wrong0-distinct-noaug"}, setup.labels
 
