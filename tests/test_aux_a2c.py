@@ -67,7 +67,7 @@ def test_defaults_are_the_papers_learner_with_the_default_recipe(room_dataset) -
     assert model.n_envs == 16 and model.n_steps == 20
     assert (model.gamma, model.ent_coef, model.vf_coef, model.max_grad_norm) == (0.99, 0.001, 0.5, 0.5)
     assert model.aux_task_config == resolve_aux_tasks("ours")
-    assert model.replay_buffer.capacity == 2000 and model.learning_rate == 7e-4
+    assert model.replay_buffer.capacity == 2000 and model.learning_rate == 1.4e-3  # twice Table 1's
     assert model.learning_rate_decay_frames == 4e7
     optimizer = model.policy.optimizer
     assert isinstance(optimizer, th.optim.RMSprop)
@@ -121,7 +121,8 @@ class _LearningRates(BaseCallback):
 
 
 def test_learning_rate_drops_multiply_the_rate_once_their_share_of_the_frames_is_trained(room_dataset, tmp_path) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac", learning_rate_drops=[[0.5, 0.5], [0.75, 0.5]], learning_rate_decay_frames=None)
+    model = small_learner(room_dataset, "paac", learning_rate=7e-4, learning_rate_drops=[[0.5, 0.5], [0.75, 0.5]],
+                          learning_rate_decay_frames=None)
     rates = _LearningRates()
     model.learn(40, callback=rates)  # updates after 10, 20, 30 and 40 frames: 25%, 50%, 75% and 100% of the budget
     assert rates.rates == pytest.approx([7e-4, 3.5e-4, 1.75e-4, 1.75e-4])

@@ -23,12 +23,11 @@ from postgres_helpers import postgres_url  # noqa: F401
 from optuna.storages import JournalStorage
 from optuna.storages.journal import JournalFileBackend
 from optuna.trial import TrialState
-from rl_zoo3.exp_manager import ExperimentManager
 from stable_baselines3.common.callbacks import EvalCallback
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from sb3_aux import runs
-from sb3_aux.aux_a2c import PAPER_TRAINING_FRAMES, AuxA2C
+from sb3_aux.aux_a2c import DEFAULT_LEARNING_RATE, PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS, resolve_aux_tasks
 from sb3_aux.cli import main
 from sb3_aux.common.callbacks import CurriculumCallback
@@ -42,8 +41,15 @@ from sb3_aux.zoo import (
 )
 
 ENV_IDS = ("VisNav-House-v0", "VisNav-Room-v0", "VisNav-Real-v0")
-TABLE1 = {"n_envs": 16, "n_steps": 20, "gamma": 0.99, "learning_rate": 7e-4, "learning_rate_decay_frames": 4e7,
+TABLE1 = {"n_envs": 16, "n_steps": 20, "gamma": 0.99, "learning_rate_decay_frames": 4e7,
           "ent_coef": 0.001, "vf_coef": 0.5, "max_grad_norm": 0.5, "replay_buffer_size": 2000}
+TABLE1_LEARNING_RATE = 7e-4
+
+
+def zoo_learning_rate(env_id: str, paper: bool) -> float:
+    """The initial learning rate of a method's zoo entry: Table 1's in the paper's files and the
+    houses' (whose gate was found under it), the default recipe's (AuxA2C's default) elsewhere."""
+    return TABLE1_LEARNING_RATE if paper or env_id == "VisNav-House-v0" else DEFAULT_LEARNING_RATE
 TINY_LEARNER = ["n_envs:2", "n_steps:5", "replay_buffer_size:60", "replay_batch_size:2", "replay_sequence_length:4",
                 "augmentation_start:None"]  # the room's images as stored (augment=False), which AuxA2C would not override
 
@@ -53,7 +59,7 @@ def zoo_env_kwargs(dataset: Path) -> list[str]:
     return [f"{key}:{value!r}" for key, value in room_env_kwargs(dataset).items()]
 
 
-RECIPE_KEYS = ("curriculum", "augmentation_start", "learning_rate_drops", "env_kwargs", "callback")
+RECIPE_KEYS = ("curriculum", "augmentation_start", "learning_rate_drops", "env_kwargs", "callback", "learning_rate")
 """Where a method's default recipe and its paper configuration may differ."""
 
 
@@ -71,6 +77,8 @@ def test_one_file_per_method_and_configuration_with_table1_values():
                 assert entry["aux_tasks"] == method and entry["policy"] == "NavPolicy"
                 assert {key: entry[key] for key in TABLE1} == TABLE1
                 assert entry["n_timesteps"] == PAPER_TRAINING_FRAMES[env_id]
+            assert [recipe[env_id]["learning_rate"], paper[env_id]["learning_rate"]] == [
+                zoo_learning_rate(env_id, paper=False), TABLE1_LEARNING_RATE]
             # The same learner; the paper's reward and no schedule of the recipe's.
             assert ({k: v for k, v in recipe[env_id].items() if k not in RECIPE_KEYS}
                     == {k: v for k, v in paper[env_id].items() if k not in RECIPE_KEYS})
@@ -96,7 +104,7 @@ def test_every_entry_builds_its_model_through_rl_zoo3(method, env_id, paper, roo
     assert isinstance(model, AuxA2C)
     assert model.aux_task_config == resolve_aux_tasks(method)
     assert (model.n_steps, model.gamma, model.ent_coef, model.vf_coef) == (20, 0.99, 0.001, 0.5)
-    assert model.lr_schedule(1.0) == pytest.approx(7e-4)
+    assert model.lr_schedule(1.0) == pytest.approx(zoo_learning_rate(env_id, paper))
     curricula = [callback for callback in manager.callbacks if isinstance(callback, CurriculumCallback)]
     ramps = [(c.start, c.end, c.ramp_start_frames, c.ramp_end_frames) for c in curricula]
     assert ramps == ([(0.3, 1.0, 500_000, 4_500_000)] if env_id == "VisNav-Real-v0" and paper else [])  # A2C-VN's timing

@@ -19,7 +19,7 @@ VisNav-House-v0:
   n_envs: 16
   n_steps: 20
   gamma: 0.99
-  learning_rate: !!float 7e-4
+  learning_rate: !!float 7e-4  # Table 1's, under which the houses' gate was found
   learning_rate_decay_frames: !!float 4e7
   ent_coef: 0.001
   vf_coef: 0.5
@@ -40,7 +40,7 @@ VisNav-Room-v0:
   n_envs: 16
   n_steps: 20
   gamma: 0.99
-  learning_rate: !!float 7e-4
+  learning_rate: !!float 1.4e-3  # the default recipe: twice Table 1's 7e-4 (docs/AUX_A2C.md)
   learning_rate_decay_frames: !!float 4e7
   ent_coef: 0.001
   vf_coef: 0.5
@@ -59,7 +59,7 @@ VisNav-Real-v0:
   n_envs: 16
   n_steps: 20
   gamma: 0.99
-  learning_rate: !!float 7e-4
+  learning_rate: !!float 1.4e-3  # the default recipe: twice Table 1's 7e-4 (docs/AUX_A2C.md)
   learning_rate_decay_frames: !!float 4e7
   ent_coef: 0.001
   vf_coef: 0.5

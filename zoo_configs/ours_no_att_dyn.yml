@@ -4,7 +4,8 @@
 # is zoo_configs/paper/ours_no_att_dyn.yml (sb3-aux train --method ours_no_att_dyn --paper).
 #
 # rl-zoo3 hyperparameters of Ours w/o Att and Dyn: Ours without the attention reconstruction and the dynamics (pixel control, depth prediction, reward prediction, value replay).
-# Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames,
+# Values: PAPER.md Table 1 (learning rate 7e-4, the default recipe's 1.4e-3 on the dataset and the room,
+# decaying linearly toward 0 over 4e7 frames,
 # RMSprop alpha 0.99 / eps 1e-5 are AuxA2C's defaults); task weights: the `ours_no_att_dyn` preset.
 #   sb3-aux train --method ours_no_att_dyn --env VisNav-Real-v0 -f logs
 # Sim-to-real fine-tuning (paper Table 4): train on VisNav-House-v0, then
@@ -17,7 +18,7 @@ VisNav-House-v0:
   n_envs: 16
   n_steps: 20
   gamma: 0.99
-  learning_rate: !!float 7e-4
+  learning_rate: !!float 7e-4  # Table 1's, under which the houses' gate was found
   learning_rate_decay_frames: !!float 4e7
   ent_coef: 0.001
   vf_coef: 0.5
@@ -35,7 +36,7 @@ VisNav-Room-v0:
   n_envs: 16
   n_steps: 20
   gamma: 0.99
-  learning_rate: !!float 7e-4
+  learning_rate: !!float 1.4e-3  # the default recipe: twice Table 1's 7e-4 (docs/AUX_A2C.md)
   learning_rate_decay_frames: !!float 4e7
   ent_coef: 0.001
   vf_coef: 0.5
@@ -51,7 +52,7 @@ VisNav-Real-v0:
   n_envs: 16
   n_steps: 20
   gamma: 0.99
-  learning_rate: !!float 7e-4
+  learning_rate: !!float 1.4e-3  # the default recipe: twice Table 1's 7e-4 (docs/AUX_A2C.md)
   learning_rate_decay_frames: !!float 4e7
   ent_coef: 0.001
   vf_coef: 0.5

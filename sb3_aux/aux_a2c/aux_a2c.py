@@ -67,6 +67,10 @@ augmented ones after (LOG 43-46 and 50-54), and from 80% of the frames at the la
 dataset, where a confusable share of the goal views holds the training success rate near 0.6 (LOG
 39-40), the gate's 0.7 at full difficulty had not come after 4M frames, and runs trained on the stored
 images only were evaluated on augmented ones."""
+DEFAULT_LEARNING_RATE = 1.4e-3
+"""The default recipe's initial learning rate, twice Table 1's 7e-4: with 7e-4 the small grid of
+docs/AUX_A2C.md was still learning at 200k frames (0.66-0.77 on three seeds with AVX-512 kernels),
+with 1.4e-3 every seed passed 0.8 by 200k on both kernel sets."""
 DEFAULT_LEARNING_RATE_DROPS = ((0.75, 0.5),)
 """The default recipe halves the learning rate for the last quarter of the frames (LOG 53-54, 61:
 the last 1M of 4M)."""
@@ -436,14 +440,16 @@ class AuxA2C(A2C):
     entropy loss + sum_i weight_i * aux_loss_i`` over the whole ``n_envs x n_steps`` rollout
     (one sequence per environment) plus, for replay tasks, one shared batch of replay
     sequences (one trunk pass) and any batch a task samples itself. Defaults are the paper's
-    ("ours", Table 1), with the default recipe's schedules (curriculum, augmentation, learning-rate
-    drop; docs/AUX_A2C.md) on top; ``curriculum=None, augmentation_start=None,
-    learning_rate_drops=None`` (with the paper's curriculum as a callback) is the paper's configuration.
+    ("ours", Table 1), with the default recipe (twice Table 1's learning rate, and schedules: curriculum,
+    augmentation, learning-rate drop; docs/AUX_A2C.md) on top; ``learning_rate=7e-4, curriculum=None,
+    augmentation_start=None, learning_rate_drops=None`` (with the paper's curriculum as a callback) is
+    the paper's configuration.
 
     :param policy: ``"NavPolicy"`` or a NavPolicy subclass
     :param env: an environment, or a registered id: then ``n_envs`` copies are built with
         SB3's ``make_vec_env`` (``env_kwargs``, ``vec_env_cls``, ``seed`` passed on)
-    :param learning_rate: initial learning rate, or an SB3 schedule of the progress remaining
+    :param learning_rate: initial learning rate, or an SB3 schedule of the progress remaining (the
+        default recipe's 1.4e-3; Table 1's is 7e-4)
     :param learning_rate_decay_frames: the learning rate is further multiplied by
         ``1 - frames / learning_rate_decay_frames`` (Table 1: toward 0 over 4e7 frames, whatever
         the length of the run); None disables it
@@ -505,7 +511,7 @@ class AuxA2C(A2C):
         self,
         policy: str | type[NavPolicy],
         env: GymEnv | str | None,
-        learning_rate: float | Schedule = 7e-4,
+        learning_rate: float | Schedule = DEFAULT_LEARNING_RATE,
         learning_rate_decay_frames: float | None = 4e7,
         learning_rate_drops: Sequence[Sequence[float]] | None = DEFAULT_LEARNING_RATE_DROPS,
         curriculum: dict[str, Any] | None = DEFAULT_CURRICULUM,
