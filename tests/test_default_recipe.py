@@ -5,10 +5,11 @@ CPU thread at 48 px it takes 6-10 minutes).
 
 The readings play 200 episodes of the environment as the command builds it (full difficulty, A2C-VN's
 augmented images: the environment's defaults) with the policy's sampled actions, every 25k frames;
-training stops at the first reading of 0.8 or more. Seed 1 reads 0.42, 0.55, 0.74 and 0.83 at 125k,
-150k, 175k and 200k frames (docs/AUX_A2C.md, "The default recipe"): a change to the learner or the
-recipe that slows it fails here. Those readings are the trajectory of torch's AVX2 kernels; on a CPU
-with AVX-512 seed 1 takes another one and reads 0.66 at 200k (the same docs section).
+training stops at the first reading of 0.8 or more.
+Seed 1 reads 0.415 / 0.575 / 0.935 at 125k / 150k / 175k frames on torch's AVX-512 kernels and
+0.695 / 0.865 at 125k / 150k on its AVX2 ones (docs/AUX_A2C.md, "The default recipe": a seed
+follows another trajectory on each kernel set); a change to the learner or the recipe that slows it
+fails here. With Table 1's learning rate (7e-4, the recipe before) it read 0.66 at 200k on AVX-512.
 """
 
 from __future__ import annotations
