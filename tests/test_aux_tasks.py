@@ -149,8 +149,11 @@ def test_reward_classes() -> None:
 @pytest.fixture(scope="module")
 def trained_learner(room_dataset):  # noqa: F811
     """An "ours" learner with A2C-VN's reconstruction too, after a few updates: replay filled,
-    every built-in head built."""
-    learner = small_learner(room_dataset, {**resolve_aux_tasks("ours"), "reconstruction": {"weight": 0.1}})
+    every built-in head built. At Table 1's learning rate: at the default recipe's twice that, these
+    20 updates of 10 samples teach the policy to terminate at every step, and the replay holds no
+    window of one episode for the replay tasks' batches."""
+    learner = small_learner(room_dataset, {**resolve_aux_tasks("ours"), "reconstruction": {"weight": 0.1}},
+                            learning_rate=7e-4)
     learner.learn(200)
     return learner
 

@@ -17,6 +17,7 @@ import rl_zoo3
 import rl_zoo3.enjoy
 import rl_zoo3.exp_manager
 import rl_zoo3.train
+import sqlalchemy
 import yaml
 from aux_helpers import room_dataset, room_env_kwargs  # noqa: F401
 from postgres_helpers import postgres_url  # noqa: F401
@@ -239,9 +240,9 @@ def test_optimize_with_two_workers_sharing_a_journal_storage(room_dataset, tmp_p
 
 
 def test_optimize_on_postgresql_marks_a_killed_worker_s_trial_failed(room_dataset, postgres_url, tmp_path):  # noqa: F811
-    def worker(n_trials: int) -> subprocess.Popen:
+    def worker(n_trials: int, frames: int) -> subprocess.Popen:
         argv = [
-            sys.executable, "-m", "sb3_aux.cli", "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "200",
+            sys.executable, "-m", "sb3_aux.cli", "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", str(frames),
             "-f", str(tmp_path / "logs"), "-optimize", "--storage", postgres_url, "--study-name", "killed",
             "--n-trials", str(n_trials), "--n-evaluations", "1", "--eval-episodes", "1", "--no-optim-plots",
             "--sampler", "random", "--optuna-heartbeat", "1", "-params", *TINY_LEARNER,
@@ -255,14 +256,21 @@ def test_optimize_on_postgresql_marks_a_killed_worker_s_trial_failed(room_datase
         except KeyError:  # the study is not created yet
             return []
 
-    killed = worker(n_trials=5)
+    def beating_trials() -> set[int]:
+        """The trials whose heartbeat Optuna has recorded (a trial that has none is never marked stale)."""
+        with optuna.storages.RDBStorage(postgres_url).engine.connect() as connection:
+            return {row[0] for row in connection.execute(sqlalchemy.text("SELECT trial_id FROM trial_heartbeats"))}
+
+    killed = worker(n_trials=5, frames=10_000_000)  # a trial far longer than the test: it cannot end before the kill
     deadline = time.monotonic() + 120
-    while not any(trial.state == TrialState.RUNNING for trial in trials()):
+    # Optuna's heartbeat thread records a trial's first heartbeat just after the trial starts: a worker killed in
+    # between would leave a RUNNING trial that no heartbeat check can find stale.
+    while not any(trial.state == TrialState.RUNNING and trial._trial_id in beating_trials() for trial in trials()):
         assert killed.poll() is None and time.monotonic() < deadline, killed.communicate()[0]
         time.sleep(0.2)
     killed.kill()  # SIGKILL, mid-trial: no handler runs
     killed.wait()
-    survivor = worker(n_trials=2)
+    survivor = worker(n_trials=2, frames=200)
     output = survivor.communicate(timeout=300)[0]
     assert survivor.returncode == 0, output
     states = sorted(trial.state.name for trial in trials())
