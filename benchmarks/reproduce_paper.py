@@ -351,35 +351,39 @@ def checkpoint_lines(env_id: str, trained: dict[str, list[runs.Run]], plan: runs
     return lines
 
 
-def pretrained_runs(log_root: Path, label: str, env_id: str, frames: int, seeds: Sequence[int]) -> list[runs.Run]:
+def pretrained_runs(log_root: Path, label: str, env_id: str, frames: int, seeds: Sequence[int],
+                    key: str = "fine_tune") -> list[runs.Run]:
     """For each seed, the finished run of ``label`` on ``env_id`` with a budget of ``frames`` (the
-    latest where several are): the models that ``fine_tune`` continues.
+    latest where several are): the models that ``fine_tune`` (or ``key``) continues.
 
     :raises ValueError: naming the seeds that have none, and how to train them.
     """
     found = {run.seed: run for run in runs.find_runs(log_root, label, env_id) if run.frames == frames and run.finished}
     missing = [seed for seed in seeds if seed not in found]
     if missing:
-        raise ValueError(f"fine_tune: {log_root / label} holds no finished {env_id} run of {frames:,} frames with "
-                         f"seed {', '.join(map(str, missing))}; train it first (reproduce_paper.py with its own "
-                         "experiment file and log root), or name another LABEL_SUFFIX or FRAMES")
+        how = ("(reproduce_paper.py --experiment on the file of fine_tune_from)" if key == "fine_tune_from" else
+               "(reproduce_paper.py with its own experiment file and log root), or name another LABEL_SUFFIX or FRAMES")
+        raise ValueError(f"{key}: {log_root / label} holds no finished {env_id} run of {frames:,} frames with "
+                         f"seed {', '.join(map(str, missing))}; train it first {how}")
     return [found[seed] for seed in seeds]
 
 
-def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Sequence[runs.Run]) -> None:
-    """Check that the runs already labelled ``label`` fine-tune runs of ``sources``' label and budget
-    (under ``fine_tune_label`` the label no longer says which), so a report never pools two sources.
+def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Sequence[runs.Run],
+                         key: str = "fine_tune") -> None:
+    """Check that the runs already labelled ``label`` fine-tune runs of ``sources``' label,
+    environment and budget (under ``fine_tune_label``, or ``fine_tune_from``'s section, the label no
+    longer says which), so a report never pools two sources.
 
     :raises ValueError: naming such a run, its source, and the way out.
     """
-    wanted = {(source.label, source.frames) for source in sources}
+    wanted = {(source.label, source.env_id, source.frames) for source in sources}
+    way_out = "give the file of fine_tune_from another section" if key == "fine_tune_from" else "give another fine_tune_label"
     for run in runs.find_runs(log_root, label, env_id):
         agent = run.trained_agent
         source = runs.Run.load(agent.parent) if agent is not None and agent.parent.is_dir() else None
-        if source is None or (source.label, source.frames) not in wanted:
-            raise ValueError(f"fine_tune: {run.path} fine-tunes {agent or 'no model'}, not a run of "
-                             f"{log_root / sources[0].label} with {sources[0].frames:,} frames; give another "
-                             "fine_tune_label")
+        if source is None or (source.label, source.env_id, source.frames) not in wanted:
+            raise ValueError(f"{key}: {run.path} fine-tunes {agent or 'no model'}, not a {sources[0].env_id} run of "
+                             f"{sources[0].path.parents[1]} with {sources[0].frames:,} frames; {way_out}")
 
 
 def block_markers(section: str) -> tuple[str, str]:
@@ -444,14 +448,20 @@ def main() -> None:
     figures.mkdir(parents=True, exist_ok=True)
     plans, labels, seeds, method_plan = experiment.plans, experiment.labels, experiment.seeds, experiment.method_plan
     pretrained = {}  # (env, method): the runs each seed fine-tunes, found before any run trains
-    if args.fine_tune and not args.report_only:
+    if (args.fine_tune or experiment.sources) and not args.report_only:
         try:
-            source_suffix, source_frames = args.fine_tune
-            pretrained = {(env_id, method): pretrained_runs(args.log_root, "-".join(filter(None, (method, source_suffix))),
-                                                            env_id, int(source_frames), seeds[method])
-                          for env_id in plans for method in args.methods}
+            if experiment.sources:
+                pretrained = {(env_id, method): pretrained_runs(source.log_root, source.label, source.env_id,
+                                                                source.frames, seeds[method], key="fine_tune_from")
+                              for env_id in plans for method, source in experiment.sources.items()}
+            else:
+                source_suffix, source_frames = args.fine_tune
+                pretrained = {(env_id, method): pretrained_runs(args.log_root, "-".join(filter(None, (method, source_suffix))),
+                                                                env_id, int(source_frames), seeds[method])
+                              for env_id in plans for method in args.methods}
             for (env_id, method), sources in pretrained.items():
-                refuse_other_sources(args.log_root, labels[method], env_id, sources)
+                refuse_other_sources(args.log_root, labels[method], env_id, sources,
+                                     key="fine_tune_from" if experiment.sources else "fine_tune")
         except ValueError as error:
             parser.error(str(error))
     reader = None

@@ -22,7 +22,7 @@ import os
 import re
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import NamedTuple, NoReturn
 
 import pandas as pd
 import yaml
@@ -509,6 +509,14 @@ def add_experiment_keys(parser: argparse.ArgumentParser) -> None:
                              "-from_<LABEL_SUFFIX>_<FRAMES>, whose chains of fine-tunes outgrow the 255-character limit "
                              "on a folder name; each run's args.yml still names its source model (trained_agent), and "
                              "a NAME whose runs fine-tune other runs is refused")
+    parser.add_argument("--fine-tune-from", type=Path, metavar="EXPERIMENT",
+                        help="each run continues (rl-zoo3 -i) the final model of the finished run of its method and "
+                             "seed in the experiment file EXPERIMENT (a path from this file's folder; its one "
+                             "environment, log root and budget), which trains from scratch: e.g. Table 2's room runs "
+                             "fine-tuned on the dataset for Table 4. With recipe the runs' schedules start again on "
+                             "the new environment; frames counts "
+                             "the new frames only, and the policy and its aux tasks are the model's. Runs are "
+                             "labelled <method>...-from_<EXPERIMENT's section>")
     parser.add_argument("--hyperparams", nargs="+", action=HyperparamsAction, default={}, metavar="KEY:VALUE",
                         help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
                              "{learning_rate_decay_frames: 1.0e+6, ent_coef: 0.01}); runs are labelled "
@@ -544,6 +552,16 @@ def add_experiment_keys(parser: argparse.ArgumentParser) -> None:
                              "A2C-VN's augmented images); cached beside the run and tabulated")
 
 
+class SourceRuns(NamedTuple):
+    """Where the runs are that one method's runs fine-tune (``fine_tune_from``): another experiment's."""
+
+    section: str
+    log_root: Path
+    label: str
+    env_id: str
+    frames: int
+
+
 @dataclasses.dataclass(frozen=True)
 class Setup:
     """What an experiment trains and reports: each environment's plan, each method's run label,
@@ -556,6 +574,8 @@ class Setup:
     seeds: dict[str, tuple[int, ...]]
     overrides: dict[str, dict]
     """By method: its ``-params`` over its file's, the experiment's ``hyperparams`` and its own."""
+    sources: dict[str, SourceRuns] = dataclasses.field(default_factory=dict)
+    """By method, with ``fine_tune_from``: the runs that its runs fine-tune."""
 
     def method_plan(self, env_id: str, method: str) -> runs.Plan:
         """``env_id``'s plan for ``method``'s runs: its seeds, its overrides over the plan's hyperparameters."""
@@ -628,6 +648,7 @@ def setup(args: argparse.Namespace, refuse: Callable[[str], NoReturn]) -> Setup:
         refuse(f"fine_tune_label names the runs of fine_tune with letters, digits, '.', '_' and '-' "
                f"(e.g. section51); got {args.fine_tune_label!r}{'' if args.fine_tune else ' without fine_tune'}")
     seeds = {method: args.method_seeds.get(method, tuple(args.seeds)) for method in args.methods}
+    sources = fine_tune_sources(args, seeds, refuse) if args.fine_tune_from else {}
     try:  # before any run trains, not when a later method's run starts
         overrides = method_overrides(args.methods, args.hyperparams, args.method_hyperparams, trains=not args.report_only)
     except ValueError as error:
@@ -654,6 +675,8 @@ def setup(args: argparse.Namespace, refuse: Callable[[str], NoReturn]) -> Setup:
     if args.fine_tune:
         source = args.fine_tune_label or (f"{source_suffix}_{source_frames}" if source_suffix else source_frames)
         env_suffix += f"-from_{source}"
+    if sources:
+        env_suffix += f"-from_{next(iter(sources.values())).section}"
     labels = {method: method + label_suffix + hyperparameter_label(own) + env_suffix
               for method, own in overrides.items()}
     too_long = [label for label in labels.values() if len(label) > MAX_LABEL_LENGTH]
@@ -666,7 +689,42 @@ def setup(args: argparse.Namespace, refuse: Callable[[str], NoReturn]) -> Setup:
                                eval_envs=args.eval_envs, train_args=("--num-threads", str(args.threads), *checkpoint_args),
                                paper=not args.recipe)  # the log's sections: the paper's files, the keys above over them
              for env_id in args.envs}
-    return Setup(plans, labels, seeds, overrides)
+    return Setup(plans, labels, seeds, overrides, sources)
+
+
+def fine_tune_sources(args: argparse.Namespace, seeds: Mapping[str, Sequence[int]],
+                      refuse: Callable[[str], NoReturn]) -> dict[str, SourceRuns]:
+    """By method, where the runs are that ``args.fine_tune_from``'s experiment trains of it: the
+    runs of ``args``' methods fine-tune those of the same seeds. ``refuse`` is called, naming the
+    key, for a file that is no experiment, one of several environments or of fine-tunes itself, and
+    one without a method or seed of ``args``'."""
+    path = args.experiment.parent / args.fine_tune_from  # as the file says it, from any working directory
+    if args.fine_tune:
+        refuse("fine_tune and fine_tune_from name two sources of the models to fine-tune: give one")
+
+    def refuse_source(message: str) -> NoReturn:
+        refuse(f"fine_tune_from {path}: {message}")
+
+    try:
+        source = load_experiment(path)
+    except ValueError as error:
+        refuse_source(str(error))
+    if source.fine_tune or source.fine_tune_from:
+        refuse_source("its runs fine-tune others' themselves; fine-tune from an experiment that trains from scratch")
+    if len(source.envs) != 1:
+        refuse_source(f"it trains on {source.envs}; fine-tune from an experiment of one environment")
+    source_setup = setup(source, refuse_source)
+    absent = [method for method in args.methods if method not in source_setup.labels]
+    if absent:
+        refuse_source(f"it trains no {absent} (its methods: {list(source_setup.labels)})")
+    for method in args.methods:
+        unseeded = sorted(set(seeds[method]) - set(source_setup.seeds[method]))
+        if unseeded:
+            refuse_source(f"it trains {method} with seeds {list(source_setup.seeds[method])}, not {unseeded}")
+    env_id = source.envs[0]
+    frames = source_setup.plans[env_id].frames
+    return {method: SourceRuns(source.section, source.log_root, source_setup.labels[method], env_id, frames)
+            for method in args.methods}
 
 
 def load_experiment(path: Path, log_root: Path | None = None) -> argparse.Namespace:

@@ -402,11 +402,80 @@ def test_a_fine_tune_label_is_kept_to_the_runs_of_one_source(room_runs, room_dat
     elsewhere = runs.Run(root / "other" / first.path.relative_to(root / "ours"), first.args, first.config)
     longer = dataclasses.replace(first, args={**first.args, "n_timesteps": FRAMES + 1})
     for other, where in ((elsewhere, f"{root / 'other'} with {FRAMES:,}"), (longer, f"{root / 'ours'} with {FRAMES + 1:,}")):
-        with pytest.raises(ValueError, match=re.escape(f"{tuned.path} fine-tunes {first.model_path}, not a run of "
+        with pytest.raises(ValueError, match=re.escape(f"{tuned.path} fine-tunes {first.model_path}, not a {REAL} run of "
                                                        f"{where} frames; give another fine_tune_label")):
             reproduce_paper.refuse_other_sources(root, "ours-from_short", REAL, [other])
-    with pytest.raises(ValueError, match=re.escape(f"{first.path} fine-tunes no model, not a run of {root / 'ours'}")):
+    with pytest.raises(ValueError, match=re.escape(f"{first.path} fine-tunes no model, not a {REAL} run of {root / 'ours'}")):
         reproduce_paper.refuse_other_sources(root, "ours", REAL, [first])
+    # The same label and budget on another environment (the room's ours-recipe, say) is another source.
+    on_house = runs.Run(root / "ours" / "aux_a2c" / f"{HOUSE}_1", {**first.args, "env": HOUSE}, first.config)
+    with pytest.raises(ValueError, match=re.escape(f"not a {HOUSE} run of {root / 'ours'} with {FRAMES:,} frames; give "
+                                                   "the file of fine_tune_from another section")):
+        reproduce_paper.refuse_other_sources(root, "ours-from_short", REAL, [on_house], key="fine_tune_from")
+
+
+def pretraining_experiment(room_runs, tmp_path: Path, **keys) -> Path:
+    """An experiment file whose finished runs are room_runs' (the default recipe's, sb3-aux train without
+    --paper, so labelled ours-recipe under its log root), with ``keys`` over its own."""
+    root = room_runs[0]
+    pretrained = tmp_path / "pretrained"
+    if not pretrained.exists():
+        pretrained.mkdir()
+        (pretrained / "ours-recipe").symlink_to(root / "ours")
+    path = tmp_path / "pretraining.yml"
+    path.write_text(yaml.safe_dump({"section": "pretraining", "log_root": str(pretrained), "recipe": True, "envs": [REAL],
+                                    "methods": ["ours"], "seeds": [1, 2], "frames": FRAMES, **keys}))
+    return path
+
+
+def test_fine_tune_from_continues_the_runs_of_another_experiment_file(room_runs, tmp_path):
+    _, _, (first, second) = room_runs
+    source = pretraining_experiment(room_runs, tmp_path)
+    tuning = tmp_path / "tuning.yml"
+    tuning.write_text(yaml.safe_dump({"section": "tuned", "recipe": True, "envs": [REAL], "methods": ["ours"], "seeds": [2],
+                                      "frames": 20, "fine_tune_from": str(source)}))
+
+    def refuse(message):
+        raise AssertionError(message)
+
+    setup = experiments.setup(experiments.load_experiment(tuning), refuse)
+    assert setup.labels == {"ours": "ours-recipe-from_pretraining"}
+    assert setup.sources == {"ours": experiments.SourceRuns("pretraining", tmp_path / "pretrained", "ours-recipe", REAL,
+                                                            FRAMES)}
+    where = setup.sources["ours"]
+    found = benchmark_script().pretrained_runs(where.log_root, where.label, where.env_id, where.frames, (2,),
+                                               key="fine_tune_from")
+    assert [run.model_path.resolve() for run in found] == [second.model_path.resolve()]
+
+
+@pytest.mark.parametrize("source_keys, tuning_keys, message", [
+    ({}, {"seeds": [3]}, "fine_tune_from SOURCE: it trains ours with seeds [1, 2], not [3]"),
+    ({}, {"methods": ["ours", "a2c_vn"]}, "fine_tune_from SOURCE: it trains no ['a2c_vn'] (its methods: ['ours'])"),
+    ({"envs": [REAL, HOUSE]}, {},
+     f"fine_tune_from SOURCE: it trains on ['{REAL}', '{HOUSE}']; fine-tune from an experiment of one environment"),
+    ({"fine_tune": ["tau0.1", 1000], "recipe": False}, {}, "fine_tune_from SOURCE: its runs fine-tune others' themselves"),
+    ({}, {"fine_tune": ["tau0.1", 1000], "recipe": False},
+     "fine_tune and fine_tune_from name two sources of the models to fine-tune: give one"),
+    (None, {}, "fine_tune_from SOURCE: SOURCE is no experiment file that reproduce_paper.py reads"),
+])
+def test_fine_tune_from_refuses_a_source_that_cannot_give_every_run_its_model(room_runs, monkeypatch, capsys, tmp_path,
+                                                                              source_keys, tuning_keys, message):
+    source = pretraining_experiment(room_runs, tmp_path, **(source_keys or {}))
+    if source_keys is None:
+        source.unlink()
+    error = refused(monkeypatch, capsys, tmp_path, {"recipe": True, "envs": [REAL], "methods": ["ours"], "seeds": [1],
+                                                    "frames": 20, "fine_tune_from": str(source), **tuning_keys})
+    assert message.replace("SOURCE", str(source)) in error, error
+
+
+def test_fine_tune_from_refuses_before_training_when_a_source_run_is_unfinished(room_runs, monkeypatch, capsys, tmp_path):
+    source = pretraining_experiment(room_runs, tmp_path, frames=FRAMES + 1)
+    error = refused(monkeypatch, capsys, tmp_path, {"recipe": True, "envs": [REAL], "methods": ["ours"], "seeds": [1],
+                                                    "frames": 20, "fine_tune_from": str(source)},
+                    "--log-root", str(tmp_path / "tuned"))
+    assert (f"fine_tune_from: {tmp_path / 'pretrained' / 'ours-recipe'} holds no finished {REAL} run of {FRAMES + 1:,} "
+            "frames with seed 1; train it first (reproduce_paper.py --experiment on the file of fine_tune_from)") in error
+    assert not (tmp_path / "tuned").exists()
 
 
 def test_an_archived_run_reports_like_the_original_without_its_model(room_runs, room_dataset, tmp_path):  # noqa: F811
