@@ -377,7 +377,8 @@ def refuse_other_sources(log_root: Path, label: str, env_id: str, sources: Seque
     :raises ValueError: naming such a run, its source, and the way out.
     """
     wanted = {(source.label, source.env_id, source.frames) for source in sources}
-    way_out = "give the file of fine_tune_from another section" if key == "fine_tune_from" else "give another fine_tune_label"
+    way_out = ("give the file of fine_tune_from another section" if key == "fine_tune_from"
+               else "give another fine_tune_label")
     for run in runs.find_runs(log_root, label, env_id):
         agent = run.trained_agent
         source = runs.Run.load(agent.parent) if agent is not None and agent.parent.is_dir() else None
@@ -456,7 +457,8 @@ def main() -> None:
                               for env_id in plans for method, source in experiment.sources.items()}
             else:
                 source_suffix, source_frames = args.fine_tune
-                pretrained = {(env_id, method): pretrained_runs(args.log_root, "-".join(filter(None, (method, source_suffix))),
+                pretrained = {(env_id, method): pretrained_runs(args.log_root,
+                                                                "-".join(filter(None, (method, source_suffix))),
                                                                 env_id, int(source_frames), seeds[method])
                               for env_id in plans for method in args.methods}
             for (env_id, method), sources in pretrained.items():

@@ -50,7 +50,8 @@ def test_every_experiment_file_of_a_table_reads_and_sets_up_its_runs(reproduce_p
     setup = experiments.setup(args, refuse)
     assert set(setup.labels) == set(args.methods)
     if path.stem.startswith(("table", "pretrain")):  # the paper's tables: the default command's runs at its budgets
-        source = f"-from_{experiments.load_experiment(path.parent / args.fine_tune_from).section}" if args.fine_tune_from else ""
+        source = (f"-from_{experiments.load_experiment(path.parent / args.fine_tune_from).section}"
+                  if args.fine_tune_from else "")
         assert setup.labels == {method: f"{method}-recipe{source}" for method in args.methods}
         assert all(plan.frames >= 5_000_000 for plan in setup.plans.values())
     elif path.stem.startswith("weighting-"):  # issue 57's measurement: the weighting the only difference, in the label
