@@ -514,9 +514,8 @@ def add_experiment_keys(parser: argparse.ArgumentParser) -> None:
                              "seed in the experiment file EXPERIMENT (a path from this file's folder; its one "
                              "environment, log root and budget), which trains from scratch: e.g. Table 2's room runs "
                              "fine-tuned on the dataset for Table 4. With recipe the runs' schedules start again on "
-                             "the new environment; frames counts "
-                             "the new frames only, and the policy and its aux tasks are the model's. Runs are "
-                             "labelled <method>...-from_<EXPERIMENT's section>")
+                             "the new environment; frames counts the new frames only, and the policy and its aux "
+                             "tasks are the model's. Runs are labelled <method>...-from_<EXPERIMENT's section>")
     parser.add_argument("--hyperparams", nargs="+", action=HyperparamsAction, default={}, metavar="KEY:VALUE",
                         help="hyperparameters over the files' of every run (rl-zoo3's -params, e.g. "
                              "{learning_rate_decay_frames: 1.0e+6, ent_coef: 0.01}); runs are labelled "
