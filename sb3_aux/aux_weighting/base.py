@@ -45,6 +45,8 @@ class AuxWeighting(nn.Module):
     def __init__(self, weights: dict[str, float]):
         super().__init__()
         self.weights = dict(weights)
+        self.task_index = {name: i for i, name in enumerate(weights)}
+        """Each task's position in ``weights``: its entry in a weighting's per-task tensors."""
 
     def task_batch(self, task: str, batch: AuxBatch) -> AuxBatch:
         """The batch ``task``'s loss is computed on (as given; a weighting may route the trunk's

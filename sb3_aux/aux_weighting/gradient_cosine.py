@@ -73,10 +73,9 @@ class GradientCosineWeighting(AuxWeighting):
         self.binary = binary
         self.register_buffer("gates", th.ones(len(weights)))
         """(n_tasks,) each task's gate on the trunk, in the order of ``weights``; a resume carries them."""
-        self._index = {name: i for i, name in enumerate(weights)}
 
     def task_batch(self, task: str, batch: AuxBatch) -> AuxBatch:
-        return batch._replace(features=_scaled(batch.features, self.gates[self._index[task]]))
+        return batch._replace(features=_scaled(batch.features, self.gates[self.task_index[task]]))
 
     def combine(self, a2c_loss: th.Tensor, losses: dict[str, th.Tensor], trunk: Sequence[nn.Parameter],
                 n_updates: int) -> WeightedLosses:
@@ -86,7 +85,8 @@ class GradientCosineWeighting(AuxWeighting):
             for name, loss in losses.items():
                 cosine = th.nn.functional.cosine_similarity(main, _flat_gradient(loss, trunk), dim=0, eps=1e-12)
                 gate = (cosine >= 0).float() if self.binary else cosine.clamp(min=0.0)
-                self.gates[self._index[name]] = gate.detach()
+                self.gates[self.task_index[name]] = gate.detach()
         terms = {name: self.weights[name] * loss for name, loss in losses.items()}
-        weights = {name: self.weights[name] * float(self.gates[self._index[name]]) for name in losses}
+        gates = self.gates.tolist()  # one device-to-host copy for every task's logged weight
+        weights = {name: self.weights[name] * gates[self.task_index[name]] for name in losses}
         return WeightedLosses(a2c_loss + sum(terms.values()), terms, weights)

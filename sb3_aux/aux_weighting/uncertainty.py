@@ -34,15 +34,15 @@ class UncertaintyWeighting(AuxWeighting):
         self.max_factor = max_factor
         self.log_variances = nn.Parameter(th.zeros(len(weights)))
         """(n_tasks,) ``s_i`` in the order of ``weights``, trained by the learner's optimizer."""
-        self._index = {name: i for i, name in enumerate(weights)}
 
     def combine(self, a2c_loss: th.Tensor, losses: dict[str, th.Tensor], trunk: Sequence[nn.Parameter],
                 n_updates: int) -> WeightedLosses:
         bound = math.log(self.max_factor)
         log_variances = self.log_variances.clamp(-bound, bound)
+        factors = th.exp(-log_variances.detach()).tolist()  # one device-to-host copy for the logged weights
         terms, weights = {}, {}
         for name, loss in losses.items():
-            s = log_variances[self._index[name]]
+            s = log_variances[self.task_index[name]]
             terms[name] = th.exp(-s) * (self.weights[name] * loss) + s
-            weights[name] = self.weights[name] * math.exp(-float(s.detach()))
+            weights[name] = self.weights[name] * factors[self.task_index[name]]
         return WeightedLosses(a2c_loss + sum(terms.values()), terms, weights)
