@@ -42,13 +42,17 @@ def test_n_step_returns_broadcast_over_cells() -> None:
 
 
 def test_pixel_change_rewards_hand_computed() -> None:
-    frames = th.zeros(1, 2, 3, 6, 6)
-    frames[0, 1, :, 1, 1] = 255.0  # one pixel of the top-left cell turns white in all channels
-    frames[0, 1, 0, 4, 4] = 255.0  # one pixel of the bottom-right cell changes in the red channel only
-    frames[0, 1, :, 0, 0] = 255.0  # inside the cropped border: ignored
+    frames = th.zeros(1, 2, 3, 6, 6, dtype=th.uint8)
+    frames[0, 1, :, 1, 1] = 255  # one pixel of the top-left cell turns white in all channels
+    frames[0, 1, 0, 4, 4] = 255  # one pixel of the bottom-right cell changes in the red channel only
+    frames[0, 1, :, 0, 0] = 255  # inside the cropped border: ignored
+    # A pixel that darkens (top-left cell) and one that brightens (bottom-left): the change is unsigned,
+    # and uint8 differences must not wrap around.
+    frames[0, 0, :, 2, 2] = frames[0, 1, :, 3, 2] = 200
     rewards = pixel_change_rewards(frames, cell_size=2, crop=1)
     # crop 1 -> 4x4 pixels, cells of 2x2: change 1 in 1 of 4 pixels -> 0.25; 1/3 channels -> 1/12
-    expected = th.tensor([[[[0.25, 0.0], [0.0, 1.0 / 12.0]]]])
+    dimmed = 200 / 255 / 4
+    expected = th.tensor([[[[0.25 + dimmed, 0.0], [dimmed, 1.0 / 12.0]]]])
     assert rewards.shape == (1, 1, 2, 2)
     assert th.allclose(rewards, expected)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 import torch as th
@@ -136,7 +138,8 @@ def test_trunk_sizes_that_cannot_train_fail_clearly(option: str, value) -> None:
 
 
 def test_acting_step_matches_sb3_contrib() -> None:
-    """NavPolicy's one-row LSTM step (acting) equals sb3-contrib's nn.LSTM call, resets included."""
+    """NavPolicy's one-row LSTM step (acting, where no gradient is taken, and training) equals
+    sb3-contrib's nn.LSTM call, resets included."""
     from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 
     from sb3_aux.aux_a2c.policies import NavPolicy
@@ -144,8 +147,27 @@ def test_acting_step_matches_sb3_contrib() -> None:
     th.manual_seed(0)
     lstm = th.nn.LSTM(6, 5)
     features, states = th.randn(4, 6), (th.randn(1, 4, 5), th.randn(1, 4, 5))
-    for episode_starts in (th.tensor([0.0, 1.0, 0.0, 1.0]), th.zeros(4)):
+    for episode_starts, grad in itertools.product((th.tensor([0.0, 1.0, 0.0, 1.0]), th.zeros(4)), (False, True)):
         expected, expected_states = RecurrentActorCriticPolicy._process_sequence(features, states, episode_starts, lstm)
-        output, new_states = NavPolicy._process_sequence(features, states, episode_starts, lstm)
+        with th.set_grad_enabled(grad):
+            output, new_states = NavPolicy._process_sequence(features, states, episode_starts, lstm)
+        assert output.requires_grad == grad
         assert output.shape == expected.shape and th.allclose(output, expected, atol=1e-6)
         assert all(a.shape == b.shape and th.allclose(a, b, atol=1e-6) for a, b in zip(new_states, expected_states))
+
+
+def test_lstm_recurrence_backward_is_the_gradient_of_its_forward() -> None:
+    """The hand-written backward of the CPU LSTM steps, by finite differences in float64: inputs,
+    recurrent weight, both initial states and both final states, resets at two steps."""
+    from sb3_aux.aux_a2c.policies import _Recurrence
+
+    th.manual_seed(0)
+    seq_len, n_seq, size = 5, 3, 4
+    keep = th.ones(seq_len, n_seq, 1, dtype=th.float64)
+    keep[2, 0] = keep[0, 1] = 0.0
+    inputs = (th.randn(seq_len, n_seq, 4 * size, dtype=th.float64, requires_grad=True),
+              th.randn(4 * size, size, dtype=th.float64, requires_grad=True),
+              th.randn(n_seq, size, dtype=th.float64, requires_grad=True),
+              th.randn(n_seq, size, dtype=th.float64, requires_grad=True),
+              keep)
+    assert th.autograd.gradcheck(_Recurrence.apply, inputs)

@@ -21,6 +21,7 @@ from stable_baselines3.common.preprocessing import preprocess_obs
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.type_aliases import Schedule
 from torch import nn
+from torch.autograd.function import once_differentiable
 
 from sb3_aux.common.checks import check_count
 from sb3_aux.common.torch_layers import conv_output_shape
@@ -185,28 +186,105 @@ def _lstm_steps(
     features: th.Tensor, lstm_states: tuple[th.Tensor, th.Tensor], episode_starts: th.Tensor, lstm: nn.LSTM
 ) -> tuple[th.Tensor, tuple[th.Tensor, th.Tensor]]:
     """:func:`lstm_over_episodes` row by row with PyTorch's LSTM equations (gates i, f, g, o), the
-    state zeroed before each episode start; shapes as there."""
+    state zeroed before each episode start; shapes as there. Each layer's input gates are one matrix
+    product over every row; its recurrence is :class:`_Recurrence`."""
     n_seq = lstm_states[0].shape[1]
     seq_len = features.shape[0] // n_seq
-    keep = (1.0 - episode_starts).view(n_seq, seq_len, 1)
+    keep = (1.0 - episode_starts).view(n_seq, seq_len, 1).transpose(0, 1)
     layer_input = features
     final_hidden, final_cell = [], []
     for layer in range(lstm.num_layers):
         weight_ih, weight_hh, bias_ih, bias_hh = (getattr(lstm, f"{name}_l{layer}")
                                                   for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh"))
-        input_gates = th.addmm(bias_ih + bias_hh, layer_input, weight_ih.t()).view(n_seq, seq_len, -1)
-        hidden, cell = lstm_states[0][layer], lstm_states[1][layer]
-        outputs = []
-        for t in range(seq_len):
-            hidden, cell = keep[:, t] * hidden, keep[:, t] * cell
-            in_gate, forget_gate, cell_gate, out_gate = (input_gates[:, t] + hidden @ weight_hh.t()).chunk(4, dim=1)
-            cell = th.sigmoid(forget_gate) * cell + th.sigmoid(in_gate) * th.tanh(cell_gate)
-            hidden = th.sigmoid(out_gate) * th.tanh(cell)
-            outputs.append(hidden)
-        layer_input = th.stack(outputs, dim=1).flatten(end_dim=1)
+        input_gates = th.addmm(bias_ih + bias_hh, layer_input, weight_ih.t()).view(n_seq, seq_len, -1).transpose(0, 1)
+        arguments = (input_gates, weight_hh, lstm_states[0][layer], lstm_states[1][layer], keep)
+        if th.is_grad_enabled() and any(argument.requires_grad for argument in arguments):
+            outputs, hidden, cell = _Recurrence.apply(*arguments)
+        else:  # acting: the same steps, nothing kept for a backward pass
+            outputs, hidden, cell = _recurrence_steps(*arguments)
+        layer_input = outputs.transpose(0, 1).flatten(end_dim=1)
         final_hidden.append(hidden)
         final_cell.append(cell)
     return layer_input, (th.stack(final_hidden), th.stack(final_cell))
+
+
+class _StepRecord(NamedTuple):
+    """What :class:`_Recurrence`'s backward reads of each step, time-major: the states after the
+    reset (seq_len, n_seq, H) each, the new cell states (seq_len, n_seq, H) and the gate activations
+    sigmoid(i), sigmoid(f), tanh(g), sigmoid(o) (seq_len, n_seq, 4H)."""
+
+    previous_hidden: th.Tensor
+    previous_cell: th.Tensor
+    cells: th.Tensor
+    activations: th.Tensor
+
+
+def _recurrence_steps(input_gates: th.Tensor, weight_hh: th.Tensor, hidden: th.Tensor, cell: th.Tensor, keep: th.Tensor,
+                      record: _StepRecord | None = None) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+    """One LSTM layer's steps over time given every row's input gates (PyTorch's equations),
+    written into ``record`` where one is given; shapes as in :class:`_Recurrence`."""
+    size = hidden.shape[1]
+    outputs = hidden.new_empty(len(input_gates), *hidden.shape)
+    weight_t = weight_hh.t()
+    for t in range(len(input_gates)):
+        hidden = th.mul(keep[t], hidden, out=None if record is None else record.previous_hidden[t])
+        cell = th.mul(keep[t], cell, out=None if record is None else record.previous_cell[t])
+        gates = th.addmm(input_gates[t], hidden, weight_t)
+        active = gates if record is None else record.activations[t]
+        cell_gate = th.tanh(gates[:, 2 * size : 3 * size])
+        th.sigmoid(gates, out=active)
+        active[:, 2 * size : 3 * size] = cell_gate
+        in_gate, forget_gate, _, out_gate = active.chunk(4, dim=1)
+        cell = th.addcmul(in_gate * cell_gate, forget_gate, cell, out=None if record is None else record.cells[t])
+        hidden = th.mul(out_gate, th.tanh(cell), out=outputs[t])
+    return outputs, hidden, cell
+
+
+class _Recurrence(th.autograd.Function):
+    """:func:`_recurrence_steps` with a hand-written backward.
+
+    Autograd's own graph of the steps computes the recurrent weight's gradient as one small matrix
+    product per step, each added into the gradient: on a CPU that was about a sixth of an update's
+    time with the 512-unit LSTM. Here it is one matrix product over all steps' rows, and the
+    steps' element-wise work runs without autograd's bookkeeping.
+
+    Shapes (time-major; ``H`` the hidden size): ``input_gates`` (seq_len, n_seq, 4H) with both
+    biases added, ``weight_hh`` (4H, H), ``hidden`` and ``cell`` (n_seq, H) the states before step 0,
+    ``keep`` (seq_len, n_seq, 1) 0 where the state is reset before a step, else 1. Outputs: the hidden
+    states (seq_len, n_seq, H) and the last step's hidden and cell states (n_seq, H).
+    """
+
+    @staticmethod
+    def forward(ctx: Any, input_gates: th.Tensor, weight_hh: th.Tensor, hidden: th.Tensor, cell: th.Tensor,
+                keep: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        states = hidden.new_empty(3, len(input_gates), *hidden.shape)
+        record = _StepRecord(*states, activations=input_gates.new_empty(input_gates.shape))
+        outputs, hidden, cell = _recurrence_steps(input_gates, weight_hh, hidden, cell, keep, record)
+        ctx.save_for_backward(weight_hh, keep, *record)
+        return outputs, hidden.clone(), cell.clone()
+
+    @staticmethod
+    @once_differentiable
+    def backward(ctx: Any, grad_outputs: th.Tensor, grad_hidden: th.Tensor,
+                 grad_cell: th.Tensor) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor, None]:
+        weight_hh, keep, *saved = ctx.saved_tensors
+        record = _StepRecord(*saved)
+        grad_gates = th.empty_like(record.activations)
+        grad_hidden, grad_cell = grad_hidden.clone(), grad_cell.clone()
+        for t in reversed(range(len(grad_gates))):
+            grad_hidden += grad_outputs[t]
+            in_gate, forget_gate, cell_gate, out_gate = record.activations[t].chunk(4, dim=1)
+            tanh_cell = th.tanh(record.cells[t])
+            grad_cell += grad_hidden * out_gate * (1.0 - tanh_cell * tanh_cell)
+            grad_in, grad_forget, grad_cell_gate, grad_out = grad_gates[t].chunk(4, dim=1)
+            th.mul(grad_cell * cell_gate, in_gate * (1.0 - in_gate), out=grad_in)
+            th.mul(grad_cell * record.previous_cell[t], forget_gate * (1.0 - forget_gate), out=grad_forget)
+            th.mul(grad_cell * in_gate, 1.0 - cell_gate * cell_gate, out=grad_cell_gate)
+            th.mul(grad_hidden * tanh_cell, out_gate * (1.0 - out_gate), out=grad_out)
+            grad_hidden = (grad_gates[t] @ weight_hh).mul_(keep[t])
+            grad_cell = (grad_cell * forget_gate).mul_(keep[t])
+        grad_weight_hh = grad_gates.flatten(end_dim=1).t() @ record.previous_hidden.flatten(end_dim=1)
+        return grad_gates, grad_weight_hh, grad_hidden, grad_cell, None
 
 
 def _lstm_over_pieces(

@@ -17,17 +17,20 @@ if TYPE_CHECKING:
 
 
 def pixel_change_rewards(frames: th.Tensor, cell_size: int, crop: int) -> th.Tensor:
-    """Pseudo-rewards: mean absolute change of consecutive frames per cell.
+    """Pseudo-rewards: mean absolute change of consecutive frames per cell, of pixels in [0, 1].
 
-    :param frames: (B, T, C, H, W) images in 0..255
+    The differences are taken in 16-bit integers and scaled once, after the pooling: converting
+    the frames to floats first took three times as long, for the same values.
+
+    :param frames: (B, T, C, H, W) uint8 images
     :param cell_size: side of a cell, in pixels
     :param crop: pixels removed on every border before pooling (UNREAL: 84 -> 80)
     :return: (B, T-1, (H - 2 crop) / cell_size, (W - 2 crop) / cell_size) in [0, 1]
     """
-    cropped = frames[..., crop : frames.shape[-2] - crop, crop : frames.shape[-1] - crop].float() / 255.0
-    change = (cropped[:, 1:] - cropped[:, :-1]).abs().mean(dim=2)  # mean over channels
+    cropped = frames[..., crop : frames.shape[-2] - crop, crop : frames.shape[-1] - crop].to(th.int16)
+    change = (cropped[:, 1:] - cropped[:, :-1]).abs_().sum(dim=2, dtype=th.float32)  # summed over channels
     batch, steps, height, width = change.shape
-    pooled = F.avg_pool2d(change.reshape(batch * steps, 1, height, width), cell_size)
+    pooled = F.avg_pool2d(change.reshape(batch * steps, 1, height, width), cell_size).div_(255.0 * frames.shape[2])
     return pooled.reshape(batch, steps, *pooled.shape[-2:])
 
 
