@@ -20,7 +20,7 @@ def pixel_change_rewards(frames: th.Tensor, cell_size: int, crop: int) -> th.Ten
     """Pseudo-rewards: mean absolute change of consecutive frames per cell, of pixels in [0, 1].
 
     The differences are taken in 16-bit integers and scaled once, after the pooling: converting
-    the frames to floats first took three times as long, for the same values.
+    the frames to floats first took three times as long, for the same values to float precision.
 
     :param frames: (B, T, C, H, W) uint8 images
     :param cell_size: side of a cell, in pixels
