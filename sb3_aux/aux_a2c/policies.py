@@ -210,12 +210,12 @@ def _lstm_steps(
 
 class _StepRecord(NamedTuple):
     """What :class:`_Recurrence`'s backward reads of each step, time-major: the states after the
-    reset (seq_len, n_seq, H) each, the new cell states (seq_len, n_seq, H) and the gate activations
-    sigmoid(i), sigmoid(f), tanh(g), sigmoid(o) (seq_len, n_seq, 4H)."""
+    reset (seq_len, n_seq, H) each, the tanh of the new cell states (seq_len, n_seq, H) and the gate
+    activations sigmoid(i), sigmoid(f), tanh(g), sigmoid(o) (seq_len, n_seq, 4H)."""
 
     previous_hidden: th.Tensor
     previous_cell: th.Tensor
-    cells: th.Tensor
+    tanh_cells: th.Tensor
     activations: th.Tensor
 
 
@@ -235,8 +235,8 @@ def _recurrence_steps(input_gates: th.Tensor, weight_hh: th.Tensor, hidden: th.T
         th.sigmoid(gates, out=active)
         active[:, 2 * size : 3 * size] = cell_gate
         in_gate, forget_gate, _, out_gate = active.chunk(4, dim=1)
-        cell = th.addcmul(in_gate * cell_gate, forget_gate, cell, out=None if record is None else record.cells[t])
-        hidden = th.mul(out_gate, th.tanh(cell), out=outputs[t])
+        cell = th.addcmul(in_gate * cell_gate, forget_gate, cell)
+        hidden = th.mul(out_gate, th.tanh(cell, out=None if record is None else record.tanh_cells[t]), out=outputs[t])
     return outputs, hidden, cell
 
 
@@ -261,7 +261,7 @@ class _Recurrence(th.autograd.Function):
         record = _StepRecord(*states, activations=input_gates.new_empty(input_gates.shape))
         outputs, hidden, cell = _recurrence_steps(input_gates, weight_hh, hidden, cell, keep, record)
         ctx.save_for_backward(weight_hh, keep, *record)
-        return outputs, hidden.clone(), cell.clone()
+        return outputs, hidden.clone(), cell
 
     @staticmethod
     @once_differentiable
@@ -274,7 +274,7 @@ class _Recurrence(th.autograd.Function):
         for t in reversed(range(len(grad_gates))):
             grad_hidden += grad_outputs[t]
             in_gate, forget_gate, cell_gate, out_gate = record.activations[t].chunk(4, dim=1)
-            tanh_cell = th.tanh(record.cells[t])
+            tanh_cell = record.tanh_cells[t]
             grad_cell += grad_hidden * out_gate * (1.0 - tanh_cell * tanh_cell)
             grad_in, grad_forget, grad_cell_gate, grad_out = grad_gates[t].chunk(4, dim=1)
             th.mul(grad_cell * cell_gate, in_gate * (1.0 - in_gate), out=grad_in)
