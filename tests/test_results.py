@@ -53,9 +53,10 @@ def test_from_scratch_a_section_trains_its_groups_then_reports_them_all(regenera
     assert command[2:] == ["--log-root", "runs/real-tau01", "--report-only"]
 
 
-def test_every_blocks_experiment_file_reads_as_the_runners_options(regenerate_results):
+def test_every_blocks_experiment_file_reads_as_the_runners_options(regenerate_results, monkeypatch):
     """A key that is no option, or a value of the wrong shape, fails here in a second, not after hours
     of training (a from-scratch regeneration runs the files in order)."""
+    monkeypatch.chdir(ROOT)  # the sections name their files relative to the repository, as their commands run
     spec = importlib.util.spec_from_file_location("reproduce_paper", ROOT / "benchmarks" / "reproduce_paper.py")
     reproduce_paper = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(reproduce_paper)
