@@ -4,6 +4,8 @@
 # Ours and A2C-VN two seeds each, PAAC and UNREAL one; one method and seed per call on a core:
 #   python benchmarks/reproduce_paper.py --experiment experiments/table3-recipe.yml --methods ours --seeds 1
 # then the block from every run: ... --experiment experiments/table3-recipe.yml --report-only
+# The runs train on all 106 goal views; robustness_eval also reads the final models on the distinct
+# ones only, the task list of the chain of fine-tunes that this recipe replaces (LOG sections 40-62).
 section: recipe-5m
 log_root: runs/recipe
 recipe: true
@@ -15,3 +17,4 @@ frames: 5.0e+6
 checkpoint_frames: 250000
 checkpoint_eval: [200, 1]
 threads: 1
+robustness_eval: {distinct_goals: true}
