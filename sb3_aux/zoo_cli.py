@@ -124,16 +124,29 @@ def train_argv(method: str | None, extra_args: Sequence[str], paper: bool = Fals
 
 
 @contextlib.contextmanager
-def sigterm_as_keyboard_interrupt() -> Iterator[None]:
-    """Make SIGTERM (``kill PID``) stop training the way Ctrl-C does, so rl-zoo3 saves the model
-    trained so far. A job started in the background (``nohup ... &``) ignores SIGINT, so without
-    this a long run could only be killed and would lose its model. Signal handlers can only be
-    set from the main thread; elsewhere SIGTERM keeps its usual effect."""
+def sigterm_stops_training() -> Iterator[None]:
+    """Make SIGTERM (``kill PID``, a scheduler's time limit) stop training with nothing lost: the run
+    writes a resume checkpoint after the update under way and stops there
+    (:func:`~sb3_aux.common.callbacks.stop_at_next_checkpoint`), and rl-zoo3 saves the model trained so
+    far. Without a resume checkpoint under way (``resume_checkpoint_frames: 0``, another algorithm,
+    before ``learn`` starts), or at a second SIGTERM, it stops at once, the way Ctrl-C does. A job
+    started in the background (``nohup ... &``) ignores SIGINT, so without this a long run could only
+    be killed and would lose its model. Signal handlers can only be set from the main thread;
+    elsewhere SIGTERM keeps its usual effect."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    from sb3_aux.common.callbacks import stop_at_next_checkpoint
+
+    stopping = False
 
     def interrupt(signum: int, frame: object) -> None:
+        nonlocal stopping
+        if not stopping and stop_at_next_checkpoint():
+            stopping = True
+            print("sb3-aux train: SIGTERM: writing a resume checkpoint after the update under way, then stopping "
+                  "(a second SIGTERM stops at once)", file=sys.stderr, flush=True)
+            return
         raise KeyboardInterrupt(f"stopped by signal {signum}")
 
     previous = signal.signal(signal.SIGTERM, interrupt)
@@ -195,7 +208,7 @@ def run_train(args: argparse.Namespace) -> int:
             th.set_num_threads(threads)
     rl_zoo3.train.ExperimentManager = manager  # train() offers no other way to pass it
     try:
-        with sigterm_as_keyboard_interrupt(), working_directory(started_in):
+        with sigterm_stops_training(), working_directory(started_in):
             return call_rl_zoo(rl_zoo3.train.train, "sb3-aux train", argv)
     finally:
         rl_zoo3.train.ExperimentManager = NavExperimentManager

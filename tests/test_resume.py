@@ -3,6 +3,7 @@ run ends, bit for bit on CPU (weights, optimizer, replay, episodes, curriculum, 
 
 from __future__ import annotations
 
+import gc
 import signal
 import subprocess
 import sys
@@ -21,7 +22,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 from sb3_aux.aux_a2c import AuxA2C
 from sb3_aux.cli import main
 from sb3_aux.common import resume
-from sb3_aux.common.callbacks import ResumeCheckpointCallback, SuccessGatedCurriculumCallback
+from sb3_aux.common.callbacks import ResumeCheckpointCallback, SuccessGatedCurriculumCallback, stop_at_next_checkpoint
 from sb3_aux.envs.house_env import HouseNavEnv
 from sb3_aux.envs.dataset_env import DatasetNavEnv
 from sb3_aux.zoo import TRAINING_LOCK, method_config_path
@@ -65,6 +66,20 @@ class StopAfter(BaseCallback):
     def _on_step(self) -> bool:
         if self.num_timesteps > self.frames:
             raise KeyboardInterrupt
+        return True
+
+
+class StopRequestAfter(BaseCallback):
+    """Asks for a stop at the next checkpoint (what SIGTERM does under sb3-aux train) mid-rollout past ``frames``."""
+
+    def __init__(self, frames: int):
+        super().__init__()
+        self.frames = frames
+        self.asked: list[bool] = []
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps > self.frames and not self.asked:
+            self.asked.append(stop_at_next_checkpoint())
         return True
 
 
@@ -125,6 +140,34 @@ def test_a_run_resumed_from_its_checkpoint_ends_bit_identical(room_dataset, tmp_
     assert sorted(child.name for child in (run / "resume").iterdir()) == ["300"]
 
 
+def test_a_stop_request_checkpoints_after_the_update_under_way_and_the_resume_ends_bit_identical(
+        room_dataset, tmp_path):  # noqa: F811
+    frames, every = 400, 150
+    straight = learner_and_envs(room_dataset, tmp_path / "straight")
+    straight.learn(frames)
+
+    run = tmp_path / "run"
+    stopped = learner_and_envs(room_dataset, run)
+    stop = StopRequestAfter(233)
+    stopped.learn(frames, callback=[ResumeCheckpointCallback(run, every), stop])  # returns: no KeyboardInterrupt
+    # Rollouts of 2 x 5 frames: asked at 234, it finished the rollout to 240 and its update, checkpointed
+    # there (not at a multiple of 150) and stopped one step into the next rollout.
+    assert stop.asked == [True] and stopped.num_timesteps == 242
+    assert resume.latest_checkpoint(run) == run / "resume" / "240"
+    assert sorted(child.name for child in (run / "resume").iterdir()) == ["240"]  # the one at 150 replaced
+    gc.collect()  # a run an earlier test stopped with KeyboardInterrupt never ended its callbacks
+    assert not stop_at_next_checkpoint()  # the stopped learn call is no longer under way
+    del stopped
+
+    resumed = AuxA2C.load_checkpoint(resume.latest_checkpoint(run), fresh_envs(room_dataset, run))
+    assert resumed.num_timesteps == 240
+    checkpoints = ResumeCheckpointCallback(run, every)
+    resumed.learn(callback=[checkpoints])
+    assert_same_state(straight, resumed)
+    assert monitor_rows(run) == monitor_rows(tmp_path / "straight")
+    assert resume.latest_checkpoint(run) == run / "resume" / "300"  # periodic again, on the straight run's frames
+
+
 def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_dataset, tmp_path):  # noqa: F811
     def argv(folder: Path) -> list[str]:
         return ["train", "--env", "VisNav-Real-v0", "-n", "400", "-f", str(folder), "--seed", "1",
@@ -147,8 +190,13 @@ def test_sigterm_then_resume_trains_what_the_uninterrupted_command_trains(room_d
         time.sleep(0.05)
     trainer.send_signal(signal.SIGTERM)
     assert trainer.wait(timeout=120) == 0, output.read_text()
-    assert (run / "resume" / "200").is_dir()  # a stopped run keeps its checkpoint
-    threads = resume.read_marker(run / "resume" / "200")["torch_threads"]
+    assert "writing a resume checkpoint after the update under way" in output.read_text()
+    (kept,) = (run / "resume").iterdir()  # a stopped run keeps its checkpoint: the one written at the stop
+    stopped_at = resume.read_marker(kept)["num_timesteps"]
+    assert kept.name == str(stopped_at) and 200 <= stopped_at < 400
+    # It stopped one step (2 frames) after that checkpoint, where rl-zoo3 saved the model.
+    assert AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu").num_timesteps == stopped_at + 2
+    threads = resume.read_marker(kept)["torch_threads"]
     assert threads == th.get_num_threads()  # torch's default, as the straight run's
 
     th.set_num_threads(1 if threads > 1 else 2)  # CPU results depend on it: the resume trains on with the run's

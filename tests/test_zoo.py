@@ -31,6 +31,7 @@ from sb3_aux import runs
 from sb3_aux.aux_a2c import DEFAULT_LEARNING_RATE, PAPER_TRAINING_FRAMES, AuxA2C
 from sb3_aux.aux_tasks import AUX_TASK_PRESETS, resolve_aux_tasks
 from sb3_aux.cli import main
+from sb3_aux.common import resume
 from sb3_aux.common.callbacks import CurriculumCallback
 from sb3_aux.zoo import (
     ALGO_NAME,
@@ -316,6 +317,8 @@ def test_sigterm_stops_training_and_saves_the_model(room_dataset, tmp_path):  # 
     assert trainer.returncode == 0, output.read_text()
     (run,) = runs.find_runs(tmp_path, label="logs")  # LOG_ROOT/LABEL/aux_a2c/<run>
     assert 0 < run.trained_frames < 1000000 and not run.finished
+    checkpoint = resume.latest_checkpoint(run.path)  # written at the stop: --resume loses none of its frames
+    assert checkpoint is not None and 0 < resume.read_marker(checkpoint)["num_timesteps"] < 250_000
 
 
 def test_train_defaults_to_the_full_method() -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import weakref
 from collections import deque
 from collections.abc import Sequence
 from pathlib import Path
@@ -290,6 +291,10 @@ class ResumeCheckpointCallback(BaseCallback):
     replay, is kept). It saves between an update and the next rollout, the first time the frame count
     has passed a multiple of ``save_freq``: the same frames in a run resumed from one of them.
 
+    :meth:`request_stop` (``sb3-aux train`` calls it on SIGTERM, through :func:`stop_at_next_checkpoint`)
+    makes it write one more checkpoint after the update under way and end the ``learn`` call there,
+    so that a resumed run loses none of the frames since the last periodic one.
+
     :param run_folder: the run's folder (rl-zoo3's ``<log>/<algo>/<env>_<id>``)
     :param save_freq: frames between checkpoints (summed over environments)
     :param callbacks: the run's other callbacks, whose ``state_dict()`` each checkpoint carries
@@ -305,6 +310,8 @@ class ResumeCheckpointCallback(BaseCallback):
         self.callbacks = list(callbacks)
         self.metadata = dict(metadata or {})
         self._saved_index = 0
+        self._stop_requested = False
+        self._stopping = False
 
     def _init_callback(self) -> None:
         if not hasattr(self.model, "save_checkpoint"):
@@ -312,14 +319,41 @@ class ResumeCheckpointCallback(BaseCallback):
         self._saved_index = self.num_timesteps // self.save_freq
         resume.env_states(self.training_env)  # refuses, now rather than at the first checkpoint, what it cannot carry
 
+    def request_stop(self) -> None:
+        """Write a checkpoint after the update under way (at the next rollout's start), then end training."""
+        self._stop_requested = True
+
+    def _on_training_start(self) -> None:
+        _TRAINING_CHECKPOINTERS.add(self)
+
+    def _on_training_end(self) -> None:
+        _TRAINING_CHECKPOINTERS.discard(self)
+
     def _on_rollout_start(self) -> None:
-        if self.num_timesteps // self.save_freq > self._saved_index:
-            self._saved_index = self.num_timesteps // self.save_freq
-            folder = self.model.save_checkpoint(resume.checkpoint_folder(self.run_folder, self.num_timesteps),
-                                                callbacks=self.callbacks, metadata=self.metadata)
+        index = self.num_timesteps // self.save_freq
+        folder = resume.checkpoint_folder(self.run_folder, self.num_timesteps)
+        # A stop asked for before the first rollout of a resumed run has its checkpoint already.
+        if index > self._saved_index or (self._stop_requested and not (folder / resume.MARKER).is_file()):
+            self._saved_index = index
+            folder = self.model.save_checkpoint(folder, callbacks=self.callbacks, metadata=self.metadata)
             resume.remove_other_checkpoints(self.run_folder, folder)
             if self.verbose:
                 print(f"resume checkpoint at {self.num_timesteps} frames: {folder}")
+        self._stopping = self._stop_requested
 
     def _on_step(self) -> bool:
-        return True
+        # False ends learn() before this rollout trains: the run stops at the checkpoint just written.
+        return not self._stopping
+
+
+_TRAINING_CHECKPOINTERS: weakref.WeakSet[ResumeCheckpointCallback] = weakref.WeakSet()
+"""The :class:`ResumeCheckpointCallback` objects of the ``learn`` calls under way in this process."""
+
+
+def stop_at_next_checkpoint() -> bool:
+    """Ask every ``learn`` call under way with a :class:`ResumeCheckpointCallback` to write a resume
+    checkpoint after its current update and stop there; False when there is none (nothing will stop)."""
+    checkpointers = list(_TRAINING_CHECKPOINTERS)
+    for checkpointer in checkpointers:
+        checkpointer.request_stop()
+    return bool(checkpointers)
