@@ -71,7 +71,6 @@ LEARNER_OPTIONS = [
     ("curriculum", {"start": 0.5, "end": 0.2}, "needs 0 < start <= end <= 1, got start=0.5, end=0.2"),
     ("curriculum", {"hold_until": -1}, r"hold_until must be a number in \[0, 1\], got -1"),
     ("curriculum", {"hold_until": 1}, r"hold_until is a fraction of the run's frames in \[0, 1\) \(1 would hold tau at start"),
-    ("curriculum", {"plateau_after": 1}, r"plateau_after is a fraction of the run's frames in \(0, 1\) \(0 would open the gate"),
     ("augmentation_start", "later", r"augmentation_start \('curriculum', a fraction of the frames to train, or the two "
                                     r"in a list\) must be"),
     ("augmentation_start", ["curriculum", 2], r"augmentation_start .* must be a number in \[0, 1\], got 2"),

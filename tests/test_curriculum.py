@@ -30,8 +30,8 @@ def test_curriculum_moves_and_logs_complexity(room_dataset) -> None:  # noqa: F8
 def _drive(model: AuxA2C, callback: SuccessGatedCurriculumCallback, agent, steps: int,
            total_timesteps: int | None = None) -> list[tuple[float, int]]:
     """Step ``model.env`` with ``agent`` through the callback's hooks as a rollout collection calls
-    them (counting the frames on the model), in a run of ``total_timesteps`` frames (default: the steps taken); returns (tau, episodes
-    finished so far) at every rollout start."""
+    them, counting the frames on the model, in a run of ``total_timesteps`` frames (default: the
+    steps taken); returns (tau, episodes finished so far) at every rollout start."""
     model.learn(model.n_steps * model.n_envs)  # sets up the model's logger and env
     callback.init_callback(model)
     callback.on_training_start({"total_timesteps": total_timesteps or steps * model.n_envs}, globals())
@@ -119,9 +119,6 @@ def test_success_gate_needs_the_success_flag(room_dataset) -> None:  # noqa: F81
         ({"window": 0}, "window must be a whole number >= 1, got 0"),
         ({"window": 2.5}, "window must be a whole number >= 1, got 2.5"),
         ({"start": "0.1"}, "start must be a number in"),
-        ({"plateau_after": 0}, r"plateau_after is a fraction of the run's frames in \(0, 1\) \(0 would open"),
-        ({"plateau_after": 1.5}, r"plateau_after must be a number in \[0, 1\], got 1.5"),
-        ({"plateau_delta": -0.1}, r"plateau_delta must be a number in \[0, 1\], got -0.1"),
     ],
 )
 def test_success_gate_rejects_bad_settings(kwargs: dict, message: str) -> None:
@@ -154,46 +151,6 @@ def test_success_gate_waits_for_its_hold(room_dataset) -> None:  # noqa: F811
     assert gate.raised_at == [] and gate.tau == pytest.approx(0.1)
     with pytest.raises(ValueError, match="hold_until must be"):
         SuccessGatedCurriculumCallback(hold_until=-1)
-
-
-def test_success_gate_opens_where_the_success_rate_levels_off_below_its_threshold(room_dataset) -> None:  # noqa: F811
-    """The random agent that holds a 0.9 gate shut (above) raises tau once its windowed success rate has
-    not improved for plateau_after of the run's frames: 40 of 400, each rise at least 40 frames after
-    the level's first full window."""
-    model = small_learner(room_dataset, "paac")
-    gate = SuccessGatedCurriculumCallback(start=0.2, threshold=0.9, window=4, plateau_after=0.1)
-    rollout_starts = _drive(model, gate, RandomAgent(seed=0), steps=200)
-    assert len(gate.raised_at) >= 2
-    frames_per_rollout = model.n_steps * model.n_envs
-    level_start = 0
-    for frames, _ in gate.raised_at:
-        assert frames - level_start >= 40 + 4  # a full window (>= 4 episodes of >= 1 frame each) and the plateau
-        level_start = frames
-    assert all(frames % frames_per_rollout == 0 for frames, _ in gate.raised_at)
-    assert len(rollout_starts) == 200 // model.n_steps
-    assert model.logger.name_to_value["curriculum/frames_since_best"] >= 0
-
-
-def test_success_gates_plateau_clock_restarts_when_the_rate_improves(room_dataset) -> None:  # noqa: F811
-    """The best windowed rate and its frame count, episode by episode: a rise of plateau_delta or more is a
-    new best, a smaller one is not; the gate's plateau comes plateau_after frames after the best, and the
-    best travels in the resume state."""
-    model = small_learner(room_dataset, "paac")
-    gate = SuccessGatedCurriculumCallback(start=0.1, threshold=1.0, window=2, plateau_after=0.5, plateau_delta=0.4)
-    _drive(model, gate, RandomAgent(seed=0), steps=0, total_timesteps=100)  # plateau after 50 frames
-    gate.successes.clear()
-    for frames, success, best in [(10, False, None), (12, False, (0.0, 12)), (30, True, (0.5, 30)),
-                                  (40, False, (0.5, 30)), (60, True, (0.5, 30)), (70, True, (1.0, 70))]:
-        gate.num_timesteps = frames  # as on_step sets it from the model
-        gate._count(success)
-        assert (None if gate._best_rate is None else (gate._best_rate, gate._best_frames)) == best, frames
-    gate.num_timesteps = 119
-    assert not gate._plateaued()
-    gate.num_timesteps = 120
-    assert gate._plateaued()
-    restored = SuccessGatedCurriculumCallback(start=0.1, threshold=1.0, window=2, plateau_after=0.5, plateau_delta=0.4)
-    restored.load_state_dict(gate.state_dict())
-    assert (restored._best_rate, restored._best_frames) == (1.0, 70)
 
 
 @pytest.mark.parametrize("start_frames, augmented", [(20, True), (1000, False)])

@@ -82,7 +82,7 @@ class SuccessGatedCurriculumCallback(BaseCallback):
     the count starts again. An episode under way when tau changes began at the old tau, so it is
     not counted. tau is applied before each rollout and logged as ``curriculum/complexity``;
     ``curriculum/success_rate`` is the success rate of the episodes counted so far at the current
-    tau (and, with ``plateau_after``, ``curriculum/frames_since_best`` the frames since its best).
+    tau.
 
     The callback is not saved with the model (a run continued with ``-i`` starts again at
     ``start``); a resume checkpoint carries its state (:meth:`state_dict`).
@@ -101,14 +101,6 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         ``start`` at the end of the hold to ``end`` at that fraction (on the grid of ``step``),
         whatever the success rate, so that a learner the gate would hold trains on the full task for
         the rest of the run; None: tau rises only when the gate opens
-    :param plateau_after: a second way for the gate to open, as a fraction of the run's frames (counted
-        as for ``hold_until``), in (0, 1): once the success rate over the last ``window`` episodes has not
-        risen ``plateau_delta`` above its best at the current tau for this many frames, the learner has
-        stopped improving there, and tau rises as if ``threshold`` had been met. It is for task lists whose
-        success rate levels off below ``threshold`` (the bundled dataset's confusable goal views, LOG
-        section 39), which would otherwise hold tau until the deadline; a flat start before the learner
-        takes off counts too, so pair it with a ``hold_until``. None: only ``threshold`` opens the gate
-    :param plateau_delta: the rise of the windowed success rate that counts as improving, in [0, 1]
     :param augment_last: one more level after ``end``: the environments show the images as stored
         (``set_augment(False)``, ``VisNav-Real-v0``) until the gate opens at ``end``, augmented ones
         after (logged as ``augmentation/on``); the learner masters each difficulty on clean images
@@ -128,8 +120,6 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         window: int = 500,
         hold_until: float = 0.0,
         full_difficulty_by: float | None = None,
-        plateau_after: float | None = None,
-        plateau_delta: float = 0.02,
         augment_last: bool = False,
         augment_by: float | None = None,
         verbose: int = 0,
@@ -144,9 +134,6 @@ class SuccessGatedCurriculumCallback(BaseCallback):
                 check_number("full_difficulty_by", full_difficulty_by, 0, 1)
             if augment_by is not None:
                 check_number("augment_by", augment_by, 0, 1)
-            if plateau_after is not None:
-                check_number("plateau_after", plateau_after, 0, 1)
-            check_number("plateau_delta", plateau_delta, 0, 1)
         except ValueError as error:
             raise ValueError(f"SuccessGatedCurriculumCallback: {error}") from None
         # Past the ranges checked above: what 0 (or start above end) cannot be.
@@ -162,16 +149,8 @@ class SuccessGatedCurriculumCallback(BaseCallback):
         if full_difficulty_by is not None and full_difficulty_by <= hold_until:
             raise ValueError(f"SuccessGatedCurriculumCallback: full_difficulty_by is a fraction of the run's frames in "
                              f"(hold_until, 1] = ({hold_until:g}, 1], or None for no deadline; got {full_difficulty_by}")
-        if plateau_after in (0.0, 1.0):
-            raise ValueError(f"SuccessGatedCurriculumCallback: plateau_after is a fraction of the run's frames in (0, 1) "
-                             f"(0 would open the gate at every rollout, 1 never), or None for no plateau; got {plateau_after}")
         self.hold_until = hold_until
         self.full_difficulty_by = full_difficulty_by
-        self.plateau_after = plateau_after
-        self.plateau_delta = plateau_delta
-        self._plateau_frames: float | None = None
-        self._best_rate: float | None = None  # the windowed success rate's best at the current tau ...
-        self._best_frames = 0  # ... and the frame count when it was reached
         self._hold_frames = 0.0  # hold_until and full_difficulty_by of this learn call's total frames
         self._deadline_frames: float | None = None
         if augment_by is not None and not augment_last:
@@ -206,33 +185,24 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             self._deadline_frames = self.full_difficulty_by * self.locals["total_timesteps"]
         if self.augment_by is not None:
             self._augment_frames = self.augment_by * self.locals["total_timesteps"]
-        if self.plateau_after is not None:
-            self._plateau_frames = self.plateau_after * self.locals["total_timesteps"]
 
     def state_dict(self) -> dict[str, Any]:
-        """tau, the episodes counted at it, its rises, which environments' episodes count, whether the
-        images are augmented, and the best windowed success rate at this tau with its frame count."""
+        """tau, the episodes counted at it, its rises, which environments' episodes count, and whether
+        the images are augmented."""
         return {"tau": self.tau, "successes": list(self.successes), "raised_at": list(self.raised_at),
-                "counts": None if self._counts is None else self._counts.copy(), "augmenting": self.augmenting,
-                "best_rate": self._best_rate, "best_frames": self._best_frames}
+                "counts": None if self._counts is None else self._counts.copy(), "augmenting": self.augmenting}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         self.augmenting = state.get("augmenting", False)
-        self._best_rate, self._best_frames = state.get("best_rate"), state.get("best_frames", 0)
         self.tau = state["tau"]
         self.successes.clear()
         self.successes.extend(state["successes"])
         self.raised_at = list(state["raised_at"])
         self._counts = None if state["counts"] is None else state["counts"].copy()
 
-    def _plateaued(self) -> bool:
-        """Whether the windowed success rate has not improved on its best at this tau for ``plateau_after``."""
-        return (self._plateau_frames is not None and self._best_rate is not None
-                and self.num_timesteps - self._best_frames >= self._plateau_frames)
-
     def _on_rollout_start(self) -> None:
         gate_open = (self.num_timesteps >= self._hold_frames and len(self.successes) == self.successes.maxlen
-                     and (np.mean(self.successes) >= self.threshold or self._plateaued()))
+                     and np.mean(self.successes) >= self.threshold)
         # Rounding keeps repeated float steps on the decimal grid: 0.6 + 4 x 0.1 would miss 1.0 by 1e-16.
         raised = min(round(self.tau + self.step, 10), self.end) if gate_open else self.tau
         if self._deadline_frames is not None:
@@ -245,7 +215,6 @@ class SuccessGatedCurriculumCallback(BaseCallback):
             self.raised_at.append((self.num_timesteps, self.tau))
             self.successes.clear()
             self._counts[:] = False
-            self._best_rate = None
             if self.verbose:
                 print(f"curriculum: complexity {self.tau:g} at {self.num_timesteps} frames")
         elif gate_open and not self.augmenting:  # mastered at end: the last level
@@ -272,23 +241,13 @@ class SuccessGatedCurriculumCallback(BaseCallback):
                     "or use CurriculumCallback, which does not need it"
                 )
             if self._counts[env_index]:
-                self._count(bool(info["is_success"]))
+                self.successes.append(bool(info["is_success"]))
             self._counts[env_index] = True  # its next episode begins at the current tau
         return True
-
-    def _count(self, success: bool) -> None:
-        """One more episode at the current tau; a full window's rate ``plateau_delta`` above the best is the new best."""
-        self.successes.append(success)
-        if self.plateau_after is not None and len(self.successes) == self.successes.maxlen:
-            rate = float(np.mean(self.successes))
-            if self._best_rate is None or rate >= self._best_rate + self.plateau_delta:
-                self._best_rate, self._best_frames = rate, self.num_timesteps
 
     def _on_rollout_end(self) -> None:
         if self.successes:
             self.logger.record("curriculum/success_rate", float(np.mean(self.successes)))
-        if self._best_rate is not None:
-            self.logger.record("curriculum/frames_since_best", self.num_timesteps - self._best_frames)
 
 
 class AugmentationScheduleCallback(BaseCallback):
