@@ -6,10 +6,10 @@ CPU thread at 48 px it takes 6-10 minutes).
 The readings play 200 episodes of the environment as the command builds it (full difficulty, A2C-VN's
 augmented images: the environment's defaults) with the policy's sampled actions, every 25k frames;
 training stops at the first reading of 0.8 or more.
-Seed 1 read 0.415 / 0.575 / 0.935 at 125k / 150k / 175k frames on torch's AVX-512 kernels in
-session 53, and 0.645 / 0.725 / 0.83 in session 56 (a change between them moved its trajectory), and
-0.695 / 0.865 at 125k / 150k on its AVX2 ones (docs/AUX_A2C.md, "The default recipe": a seed
-follows another trajectory on each kernel set); a change to the learner or the recipe that slows it
+On torch's AVX-512 kernels seed 1 read 0.415 / 0.575 / 0.935 at 125k / 150k / 175k frames in
+session 53 and 0.645 / 0.725 / 0.83 in session 56 (a change between them moved its trajectory); on
+its AVX2 ones it read 0.695 / 0.865 at 125k / 150k (docs/AUX_A2C.md, "The default recipe": a seed
+follows another trajectory on each kernel set). A change to the learner or the recipe that slows it
 fails here. With Table 1's learning rate (7e-4, the recipe before) it read 0.66 at 200k on AVX-512.
 """
 
