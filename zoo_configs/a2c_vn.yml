@@ -3,7 +3,7 @@
 # (docs/AUX_A2C.md, "The default recipe"). The paper's literal configuration, which collapses there,
 # is zoo_configs/paper/a2c_vn.yml (sb3-aux train --method a2c_vn --paper).
 #
-# rl-zoo3 hyperparameters of A2C-VN as its code has it (docs/FIDELITY.md): the `a2c_vn` preset's tasks
+# The method as A2C-VN's code has it (docs/FIDELITY.md): the `a2c_vn` preset's tasks
 # (pixel control 0.05 on 2-pixel cells, reward prediction, value replay, one reconstruction head for
 # RGB, goal RGB and depth at 42x42, weight 0.1), a replay batch of 16 sequences per task, and no update
 # before the replay is full (2000 rows x 16 envs). The rest is PAPER.md Table 1, under which the paper

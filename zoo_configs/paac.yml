@@ -3,10 +3,10 @@
 # (docs/AUX_A2C.md, "The default recipe"). The paper's literal configuration, which collapses there,
 # is zoo_configs/paper/paac.yml (sb3-aux train --method paac --paper).
 #
-# rl-zoo3 hyperparameters of PAAC: synchronous A2C, no auxiliary task, no replay.
-# Values: PAPER.md Table 1 (learning rate 7e-4, the default recipe's 1.4e-3 on the dataset and the room,
-# decaying linearly toward 0 over 4e7 frames,
-# RMSprop alpha 0.99 / eps 1e-5 are AuxA2C's defaults); task weights: the `paac` preset.
+# The method: synchronous A2C, no auxiliary task, no replay.
+# Values: PAPER.md Table 1 (learning rate 7e-4 decaying linearly toward 0 over 4e7 frames; RMSprop
+# alpha 0.99 / eps 1e-5 are AuxA2C's defaults), with twice the learning rate on the dataset and the
+# room (the default recipe); task weights: the `paac` preset.
 #   sb3-aux train --method paac --env VisNav-Real-v0 -f logs
 # Sim-to-real fine-tuning (paper Table 4): train on VisNav-House-v0, then
 #   sb3-aux train --method paac --env VisNav-Real-v0 -i logs/aux_a2c/VisNav-House-v0_1/VisNav-House-v0.zip
