@@ -7,7 +7,8 @@ The readings play 200 episodes of the environment as the command builds it (full
 augmented images: the environment's defaults) with the policy's sampled actions, every 25k frames;
 training stops at the first reading of 0.8 or more.
 On torch's AVX-512 kernels seed 1 read 0.415 / 0.575 / 0.935 at 125k / 150k / 175k frames in
-session 53 and 0.645 / 0.725 / 0.83 in session 56 (a change between them moved its trajectory); on
+session 53 and 0.645 / 0.725 / 0.83 in session 56 (6ef9a32's hand-written LSTM backward rounds
+differently from autograd's and moved its trajectory, docs/AUX_A2C.md); on
 its AVX2 ones it read 0.695 / 0.865 at 125k / 150k (docs/AUX_A2C.md, "The default recipe": a seed
 follows another trajectory on each kernel set). A change to the learner or the recipe that slows it
 fails here. With Table 1's learning rate (7e-4, the recipe before) it read 0.66 at 200k on AVX-512.
