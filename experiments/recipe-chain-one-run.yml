@@ -11,8 +11,8 @@
 # checkpoint reads against the chain and its 5M model against Table 3's recipe rows. Where it
 # reaches the chain and recipe-held-start.yml (the hold alone) does not, the goals or the rate are the
 # recipe's fault. Ours, seed 1, read on the distinct goals (its task list) and on all 106:
-#   python benchmarks/reproduce_paper.py --experiment experiments/recipe-chain-schedule.yml --seeds 1
-section: recipe-chain-schedule
+#   python benchmarks/reproduce_paper.py --experiment experiments/recipe-chain-one-run.yml --seeds 1
+section: recipe-chain-one-run
 log_root: runs/recipe
 recipe: true
 envs: [VisNav-Real-v0]
