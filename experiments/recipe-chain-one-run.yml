@@ -1,4 +1,4 @@
-# A proposed change of the default recipe (docs/RESULTS.md, Table 3): the chain of fine-tunes that reached
+# A measurement for the default recipe's fix (docs/RESULTS.md, Table 3): the chain of fine-tunes that reached
 # 0.827 at 4M frames (experiments/log/ 39, 41-43, 45, 47, 48) as one run of the default command, with the
 # chain's goals and learning rate where the recipe departs from them. The chain trained 1M frames at
 # tau 0.1, 500k from tau 0.2 and 500k from tau 0.6 under the 0.7 gate (each fine-tune set its start),
@@ -9,8 +9,9 @@
 # twice the learning rate, all 106 goals. This run keeps the chain's schedule in frames (hold to 1M,
 # tau 1 by 2M, augmentation from 2.5M, half the rate from 3M) and 1M more at the end, so that its 4M
 # checkpoint reads against the chain and its 5M model against Table 3's recipe rows. Where it
-# reaches the chain and recipe-held-start.yml (the hold alone) does not, the goals or the rate are the
-# recipe's fault. Ours, seed 1, read on the distinct goals (its task list) and on all 106:
+# reaches the chain and recipe-held-start.yml (the schedule alone) does not, the goals or the rate are
+# the recipe's fault. It is no candidate default itself: at 7e-4 the tests' small grid trains too
+# slowly, and it has no distinct goal view (docs/AUX_A2C.md, "The default recipe"). Ours, seed 1, read on the distinct goals (its task list) and on all 106:
 #   python benchmarks/reproduce_paper.py --experiment experiments/recipe-chain-one-run.yml --seeds 1
 section: recipe-chain-one-run
 log_root: runs/recipe
