@@ -11,7 +11,8 @@
 # checkpoint reads against the chain and its 5M model against Table 3's recipe rows. Where it
 # reaches the chain and recipe-held-start.yml (the schedule alone) does not, the goals or the rate are
 # the recipe's fault. It is no candidate default itself: at 7e-4 the tests' small grid trains too
-# slowly, and it has no distinct goal view (docs/AUX_A2C.md, "The default recipe"). Ours, seed 1, read on the distinct goals (its task list) and on all 106:
+# slowly, and it has no distinct goal view (docs/AUX_A2C.md, "The default recipe"). Ours, seed 1,
+# read on the distinct goals (its task list) and on all 106:
 #   python benchmarks/reproduce_paper.py --experiment experiments/recipe-chain-one-run.yml --seeds 1
 section: recipe-chain-one-run
 log_root: runs/recipe
