@@ -9,6 +9,8 @@
 # dataset without distinct views (the small grid refuses distinct_goals=True). Ours, seed 1, 5M frames,
 # read on the distinct goals (its task list) and on all 106:
 #   python benchmarks/reproduce_paper.py --experiment experiments/recipe-distinct-goals.yml --seeds 1
+# Paused at 1,471,040 frames (its checkpoint resumes it): without a hold the ramp raised tau at 288k frames,
+# at a training SR of 0.18-0.3, and every 288k after; the gate never opened (docs/AUX_A2C.md).
 section: recipe-distinct-goals
 log_root: runs/recipe
 recipe: true

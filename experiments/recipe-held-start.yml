@@ -7,6 +7,8 @@
 # the frames), so that half the run trains on the images it is evaluated on. Ours, two seeds, 5M frames,
 # read as experiments/table3-recipe.yml reads its runs:
 #   python benchmarks/reproduce_paper.py --experiment experiments/recipe-held-start.yml --seeds 1
+# Paused at 1,303,680 frames (its checkpoint resumes it): on all 106 goals tau 0.1 read 0.54 at 750k frames
+# on the images as stored, below the gate's 0.7, so the ramp alone raised tau (docs/AUX_A2C.md).
 section: recipe-held-start
 log_root: runs/recipe
 recipe: true
