@@ -29,8 +29,8 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import subprocess
-import sys
+import importlib.util
+import os
 from pathlib import Path
 
 import yaml
@@ -103,11 +103,18 @@ def main() -> None:
         if unarchived:
             print(f"no records of {', '.join(unarchived)} (their runs are gone): left as they are")
         chosen = [section for section in chosen if section.records is not None]
+    # One process for every block: a process of its own each would spend most of a regeneration
+    # from records importing torch and the libraries again (about 3 s a block, 72 blocks).
+    spec = importlib.util.spec_from_file_location("reproduce_paper", SCRIPT)
+    reproduce_paper = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(reproduce_paper)
+    results = args.results.resolve()
+    os.chdir(ROOT)  # the experiment files name their log roots and records relative to the repository
     for section in chosen:
         for command in section.commands(args.from_records):
-            argv = [sys.executable, str(SCRIPT), *command, "--results", str(args.results)]
-            print("+", " ".join(argv[1:]), flush=True)
-            subprocess.run(argv, cwd=ROOT, check=True)
+            argv = [*command, "--results", str(results)]
+            print("+", SCRIPT.relative_to(ROOT).as_posix(), " ".join(argv), flush=True)
+            reproduce_paper.main(argv)
 
 
 if __name__ == "__main__":

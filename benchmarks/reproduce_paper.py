@@ -67,6 +67,7 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only; no display on a server
 
+import matplotlib.pyplot as plt
 import pandas as pd
 import torch as th
 from PIL import Image
@@ -102,9 +103,11 @@ def markdown_table(table: pd.DataFrame, digits: int = 3, column_digits: Mapping[
 def save_png(figure: matplotlib.figure.Figure, path: Path) -> None:
     """``figure`` as a PNG at 100 dpi in a palette of 256 colours, atomically: a third of the bytes of
     matplotlib's RGBA for these line plots, and the same look (Pillow's quantizer is deterministic,
-    so a figure regenerated from the same records has the same bytes)."""
+    so a figure regenerated from the same records has the same bytes). The figure is closed: one
+    process regenerates every block of the log (benchmarks/regenerate_results.py)."""
     drawn = io.BytesIO()
     figure.savefig(drawn, dpi=100, format="png")
+    plt.close(figure)
     with atomic_path(path) as temporary:
         Image.open(drawn).convert("RGB").quantize(256).save(temporary, format="png", optimize=True)
 
@@ -430,9 +433,10 @@ def argument_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main() -> None:
+def main(argv: Sequence[str] | None = None) -> None:
+    """Run the experiment of command line ``argv`` (default: this process's)."""
     parser = argument_parser()
-    args = parse_arguments(parser, sys.argv[1:])
+    args = parse_arguments(parser, sys.argv[1:] if argv is None else argv)
     refuse = ExperimentKeysParser(args.experiment).error  # a key's value: the file's to change
     experiment = setup(args, refuse)
     if args.read_checkpoints_alongside and not (args.checkpoint_frames and args.checkpoint_eval and not args.report_only):
