@@ -1,8 +1,8 @@
 # A measurement for the default recipe's fix (docs/AUX_A2C.md, "The default recipe"): the chain's
-# schedule (experiments/recipe-chain-one-run.yml: tau 0.1 held for a fifth of the frames, tau 1 by two
+# schedule (experiments/log/75-recipe-chain-one-run.yml: tau 0.1 held for a fifth of the frames, tau 1 by two
 # fifths, augmentation from half, half the rate from three fifths) at the default recipe's 1.4e-3
 # instead of the chain's 7e-4, on the distinct goal views. Of the runs before it:
-# - the chain's schedule at 7e-4 (recipe-chain-one-run.yml) read 0.680 / 0.835 / 0.910 at tau 0.1 at
+# - the chain's schedule at 7e-4 (log/75-recipe-chain-one-run.yml) read 0.680 / 0.835 / 0.910 at tau 0.1 at
 #   500k / 750k / 1M frames, its gate then opened level after level, and it trained at 0.88 at tau 1;
 # - the held start at 1.4e-3 (recipe-held-start-distinct.yml) read 0.575 at 500k at tau 0.1, its gate
 #   opened once (657k) and the ramp did the rest.

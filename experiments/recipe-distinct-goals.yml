@@ -3,8 +3,8 @@
 # changed. On all 106 goals the training SR at tau 0.1 stops near 0.5 (LOG section 39; the recipe's runs;
 # recipe-held-start.yml's 0.54 at 750k frames on the images as stored), so the 0.7 gate never opened and
 # the deadline's ramp alone raised tau; on the distinct goals the same level reads 0.68 / 0.84 / 0.91 at
-# 500k / 750k / 1M frames (recipe-chain-one-run.yml; LOG section 45: 0.64 / 0.79 / 0.89), so the
-# gate can follow the learner. Unlike recipe-chain-one-run.yml it keeps the default's schedules and rate,
+# 500k / 750k / 1M frames (log/75-recipe-chain-one-run.yml; LOG section 45: 0.64 / 0.79 / 0.89), so the
+# gate can follow the learner. Unlike log/75-recipe-chain-one-run.yml it keeps the default's schedules and rate,
 # which the tests' small grid passes with; as a default the goals would fall back to all goal states on a
 # dataset without distinct views (the small grid refuses distinct_goals=True). Ours, seed 1, 5M frames,
 # read on the distinct goals (its task list) and on all 106:

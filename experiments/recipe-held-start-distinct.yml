@@ -4,7 +4,7 @@
 #   (recipe-held-start.yml), below the gate's 0.7, so the gate cannot open there;
 # - on the distinct goals without a hold (recipe-distinct-goals.yml) the deadline's ramp raised tau at
 #   288k frames, while the training SR was 0.18-0.3, and every 288k after: the gate never opened (0.47-0.56);
-# - on the distinct goals held at tau 0.1 to 1M (recipe-chain-one-run.yml) the first level reached 0.91, and
+# - on the distinct goals held at tau 0.1 to 1M (log/75-recipe-chain-one-run.yml) the first level reached 0.91, and
 #   the gate then opened level after level ahead of the ramp (tau 0.3 to 0.6 in 130k frames, tau 1 at 1.63M).
 # So: tau 0.1 held for a tenth of the frames (500k of 5M; on the distinct goals the level reads 0.68 there),
 # tau 1 by half of them, the images augmented from the gate's last level or half the frames, at the default's

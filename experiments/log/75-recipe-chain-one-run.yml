@@ -12,14 +12,15 @@
 # reaches the chain and recipe-held-start.yml (the schedule alone) does not, the goals or the rate are
 # the recipe's fault. It is no candidate default itself: at 7e-4 the tests' small grid trains too
 # slowly, and it has no distinct goal view (docs/AUX_A2C.md, "The default recipe"). Ours, seed 1,
-# read on the distinct goals (its task list) and on all 106:
-#   python benchmarks/reproduce_paper.py --experiment experiments/recipe-chain-one-run.yml --seeds 1
+# read on the distinct goals (its task list) and on all 106. It read 0.935 there at 5M frames (0.526 on
+# all 106), 0.875 at 4M where the chain read 0.827, and 0.8 at tau 1 from 3.5M (LOG section 75):
+#   python benchmarks/reproduce_paper.py --experiment experiments/log/75-recipe-chain-one-run.yml
 section: recipe-chain-one-run
 log_root: runs/recipe
 recipe: true
 envs: [VisNav-Real-v0]
 methods: [ours]
-seeds: [1, 2]
+seeds: [1]
 frames: 5.0e+6
 checkpoint_frames: 250000
 checkpoint_eval: [200, 1]
@@ -31,3 +32,5 @@ hyperparams:
   curriculum: {start: 0.1, step: 0.1, threshold: 0.7, window: 500, hold_until: 0.2, full_difficulty_by: 0.4}
   augmentation_start: [curriculum, 0.5]
   learning_rate_drops: [[0.6, 0.5]]
+log:
+  records: docs/results/runs/recipe-chain-one-run
