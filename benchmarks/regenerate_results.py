@@ -104,7 +104,7 @@ def main() -> None:
             print(f"no records of {', '.join(unarchived)} (their runs are gone): left as they are")
         chosen = [section for section in chosen if section.records is not None]
     # One process for every block: a process of its own each would spend most of a regeneration
-    # from records importing torch and the libraries again (about 3 s a block, 72 blocks).
+    # from records importing torch and the libraries again (3-5 s a block, 70-odd blocks).
     spec = importlib.util.spec_from_file_location("reproduce_paper", SCRIPT)
     reproduce_paper = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(reproduce_paper)
