@@ -4,7 +4,7 @@
 # instead of the chain's 7e-4, on the distinct goal views. Of the runs before it:
 # - the chain's schedule at 7e-4 (log/75-recipe-chain-one-run.yml) read 0.680 / 0.835 / 0.910 at tau 0.1 at
 #   500k / 750k / 1M frames, its gate then opened level after level, and it trained at 0.88 at tau 1;
-# - the held start at 1.4e-3 (recipe-held-start-distinct.yml) read 0.575 at 500k at tau 0.1, its gate
+# - the held start at 1.4e-3 (log/76-recipe-held-start-distinct.yml) read 0.575 at 500k at tau 0.1, its gate
 #   opened once (657k) and the ramp did the rest.
 # The small grid passes on seed 1 with the chain's schedule at 1.4e-3 (0.845 at 200k) and not at 7e-4
 # (0.475). So: does the dataset need the lower rate, or the longer hold? Ours, seed 1, 5M frames,
