@@ -188,10 +188,11 @@ def checkpoint_reader(threads: int, *args) -> None:
 def archive(by_method: dict[str, list[runs.Run]], plan: runs.Plan, env_id: str, destination: Path) -> None:
     """:func:`sb3_aux.runs.archive_run` of every reported run, and the reference episodes beside
     them: ``destination`` is then a log root that ``--report-only`` reads."""
-    for group in by_method.values():
-        for run in group:
-            runs.archive_run(run, destination)
-    name = evaluation_name(plan.eval_episodes, plan.eval_seed, reference_env_kwargs(env_id, plan), plan.eval_envs)
+    reported = [run for group in by_method.values() for run in group]
+    for run in reported:
+        runs.archive_run(run, destination)
+    name = evaluation_name(plan.eval_episodes, plan.eval_seed, reference_env_kwargs(env_id, plan, reported),
+                           plan.eval_envs)
     for source, copy in zip(reference_paths(plan.log_root, env_id, name).values(),
                             reference_paths(destination, env_id, name).values()):
         copy.parent.mkdir(parents=True, exist_ok=True)
@@ -235,8 +236,9 @@ def env_section(env_id: str, by_method: dict[str, list[runs.Run]], plan: runs.Pl
                                    for run in group]
         for m, group in trained.items()
     }
+    played = [run for group in trained.values() for run in group]
     results.update(cached_references(plan.log_root, env_id, plan.eval_episodes, plan.eval_seed,
-                                     reference_env_kwargs(env_id, plan), plan.eval_envs))
+                                     reference_env_kwargs(env_id, plan, played), plan.eval_envs))
     lines += [f"Evaluation: {plan.eval_episodes} episodes of the fixed task list (seed {plan.eval_seed}), stochastic "
               f"policy, {plan.eval_envs} envs per batch; mean over seeds, SR_std over seeds.", "",
               evaluation_table(results), ""]

@@ -63,13 +63,16 @@ class PreparedDataset:
 
     @functools.cached_property
     def view_confusion(self) -> np.ndarray:
-        """(S,) :func:`view_confusion` of this dataset (computed on first use, seconds for thousands of images)."""
+        """(S,) :func:`view_confusion` of every state of this dataset (computed on first use, seconds
+        for thousands of images)."""
         return view_confusion(self)
 
     @functools.cached_property
     def distinct_goal_states(self) -> np.ndarray:
-        """The goal states none of whose images :func:`view_confusion` finds nearer to a wrong place."""
-        return _read_only(self.goal_states[self.view_confusion[self.goal_states] == 0.0])
+        """The goal states none of whose images :func:`view_confusion` finds nearer to a wrong place
+        (computed on first use for the goal states alone: every environment built with
+        ``distinct_goals="auto"`` asks)."""
+        return _read_only(self.goal_states[view_confusion(self, self.goal_states) == 0.0])
 
     @functools.cached_property
     def images_hwc(self) -> np.ndarray:
@@ -140,31 +143,35 @@ def prepared_dataset(path: Path, resolution: int) -> PreparedDataset:
     return _prepare(str(path), path.stat().st_mtime_ns, resolution)
 
 
-def view_confusion(data: PreparedDataset, rows_per_block: int = 512) -> np.ndarray:
-    """(S,) for each lattice state, the share of its stored images whose nearest other stored image
-    (squared distance over the raw RGB pixels, no augmentation, any heading) shows a state outside
-    the first state's success region.
+def view_confusion(data: PreparedDataset, states: np.ndarray | None = None, rows_per_block: int = 512) -> np.ndarray:
+    """(len(states),) for each of the lattice ``states`` (default: every one, (S,)), the share of its
+    stored images whose nearest other stored image (squared distance over the raw RGB pixels, no
+    augmentation, any heading) shows a state outside the first state's success region.
 
     A goal whose views score high looks, pixel for pixel, more like some wrong place to terminate
     than like its own success region: A2C-VN picks wall-facing goals as distinctive views, which a
-    plain wall can make them not be. ``rows_per_block`` images are compared with all at a time.
+    plain wall can make them not be. ``rows_per_block`` images of ``states`` are compared with all at
+    a time, so the goal states alone cost a fraction of every state.
     """
+    states = np.arange(data.graph.n_states) if states is None else np.asarray(states)
     pixels = data.images.reshape(len(data.images), -1).astype(np.float32)
     pixels /= 255.0  # in place: one float copy of every image, not two
     squares = (pixels**2).sum(axis=1)
-    nearest = np.empty(len(pixels), dtype=np.int64)
-    for begin in range(0, len(pixels), rows_per_block):
-        rows = np.arange(begin, min(begin + rows_per_block, len(pixels)))
+    asked = np.array([index for state in states for index in data.slot_images[state]], dtype=np.int64)
+    nearest = np.empty(len(asked), dtype=np.int64)
+    for begin in range(0, len(asked), rows_per_block):
+        rows = asked[begin:begin + rows_per_block]
         distances = squares[rows, None] + squares[None, :] - 2.0 * pixels[rows] @ pixels.T
         distances[np.arange(len(rows)), rows] = np.inf
-        nearest[rows] = distances.argmin(axis=1)
+        nearest[begin:begin + len(rows)] = distances.argmin(axis=1)
     state_of_image = np.empty(len(pixels), dtype=np.int64)
     for state, indices in enumerate(data.slot_images):
         state_of_image[list(indices)] = state
-    graph = data.graph
+    ends = np.cumsum([len(data.slot_images[state]) for state in states])
     return np.array([
-        np.isin(state_of_image[nearest[list(indices)]], graph.success_states(state), invert=True).mean()
-        for state, indices in enumerate(data.slot_images)
+        np.isin(state_of_image[nearest[end - len(data.slot_images[state]):end]], data.graph.success_states(state),
+                invert=True).mean()
+        for state, end in zip(states, ends)
     ])
 
 
@@ -190,9 +197,14 @@ class DatasetNavEnv(LatticeNavEnv):
         (the paper's 0; A2C-VN used -0.01).
     :param turn_reward: reward of every turn, in [-1, 0] (the paper's 0; A2C-VN's environment: -0.01).
     :param verbose: 1 prints which dataset is used (once per process and file), 0 is silent.
-    :param distinct_goals: draw goals only among the goal states whose stored images are each
-        nearest in pixels to a view of their own success region (:func:`view_confusion` 0), not
-        among every state facing a wall or edge; training and evaluation alike.
+    :param distinct_goals: ``True``: draw goals only among the goal states whose stored images are
+        each nearest in pixels to a view of their own success region (:func:`view_confusion` 0);
+        ``False``: among every state facing a wall or edge (A2C-VN's goals); ``"auto"`` (the
+        default recipe's): the distinct ones where the file has any, else every one. Training and
+        evaluation alike; :attr:`distinct_goals` is the choice made. Where a plain wall makes a
+        goal's view the nearest to a wrong place, its episodes reward telling apart views that the
+        pixels cannot, and they slow the learning of every other goal (docs/AUX_A2C.md, "The
+        default recipe").
     """
 
     def __init__(
@@ -204,7 +216,7 @@ class DatasetNavEnv(LatticeNavEnv):
         render_mode: str | None = None,
         verbose: int = 1,
         wrong_terminate_reward: float = WRONG_TERMINATE_REWARD,
-        distinct_goals: bool = False,
+        distinct_goals: bool | str = "auto",
         augmentation: AugmentationConfig | dict | None = None,
         collision_reward: float = COLLISION_REWARD,
         turn_reward: float = TURN_REWARD,
@@ -213,9 +225,10 @@ class DatasetNavEnv(LatticeNavEnv):
             resolution=resolution, complexity=complexity, render_mode=render_mode,
             wrong_terminate_reward=wrong_terminate_reward, collision_reward=collision_reward, turn_reward=turn_reward,
         )
-        for name, value in (("augment", augment), ("distinct_goals", distinct_goals)):
-            if not isinstance(value, (bool, np.bool_)):  # "no" or "False" from a command line is truthy
-                raise ValueError(f"{name} must be True or False, got {value!r}.")
+        if not isinstance(augment, (bool, np.bool_)):  # "no" or "False" from a command line is truthy
+            raise ValueError(f"augment must be True or False, got {augment!r}.")
+        if not (isinstance(distinct_goals, (bool, np.bool_)) or distinct_goals == "auto"):
+            raise ValueError(f"distinct_goals must be True, False or 'auto', got {distinct_goals!r}.")
         if verbose not in (0, 1) or isinstance(verbose, float):
             raise ValueError(f"verbose must be 0 (silent) or 1 (name the dataset used), got {verbose!r}.")
         if dataset_path is not None and not isinstance(dataset_path, (str, os.PathLike)):
@@ -230,11 +243,14 @@ class DatasetNavEnv(LatticeNavEnv):
         self.augment = bool(augment)
         self._data = prepared_dataset(path, self.resolution)
         self.graph = self._data.graph
-        self.distinct_goals = bool(distinct_goals)
-        self.goal_candidates = self._data.distinct_goal_states if self.distinct_goals else self._data.goal_states
+        # Only asked for when it may be used: finding the distinct goals compares images (seconds).
+        distinct = self._data.distinct_goal_states if distinct_goals == "auto" or distinct_goals else None
+        self.distinct_goals = bool(distinct.size) if distinct_goals == "auto" else bool(distinct_goals)
+        """Whether goals are drawn among the distinct goal states only (``"auto"`` resolved)."""
+        self.goal_candidates = distinct if self.distinct_goals else self._data.goal_states
         if self.goal_candidates.size == 0:
             raise ValueError(f"Dataset {path} has no goal state whose views are all distinct (nearest in pixels to "
-                             "their own success region); use distinct_goals=False.")
+                             "their own success region); use distinct_goals='auto' or False.")
         self._file = self._stored_augmentations = None
         self._map: tuple[np.ndarray, MapFrame] | None = None
         if augmentation is not None and not self.augment:
@@ -261,8 +277,10 @@ class DatasetNavEnv(LatticeNavEnv):
         else:
             shown = "no augmentation"
         data = self._data
+        goals = (f"{len(distinct)} of its {len(data.goal_states)} goal states, the distinct views" if self.distinct_goals
+                 else f"all {len(data.goal_states)} goal states")
         announcement = (f"VisNav-Real-v0: using dataset {path} ({data.source}; {len(self.graph.cells)} usable cells, "
-                        f"{len(data.images)} images, group {data.group}, {shown})")
+                        f"{len(data.images)} images, group {data.group}, {shown}; goals: {goals})")
         if verbose and announcement not in _announced:
             _announced.add(announcement)
             print(announcement)

@@ -44,19 +44,19 @@ FRAMES = {"VisNav-Real-v0": 1_000_000, "VisNav-House-v0": 1_000_000, "VisNav-Roo
 EVALUATION_ENV_KWARGS = {"VisNav-Real-v0": {}, "VisNav-House-v0": {"house_split": "evaluation"},
                          "VisNav-Room-v0": {"house_split": "evaluation"}}
 """Evaluation settings per environment: the houses are evaluated on houses 0-99, never trained on."""
-TASK_LIST_ENV_KWARGS = ("distinct_goals",)
-"""The run environment keywords that change the fixed task list itself, which the reference agents
-then play too; the others (rewards, image size) leave the references' episodes as they are."""
 SUCCESS_THRESHOLDS = (0.8,)
 """Training success rates whose first frame is tabulated: the paper's speed claim is about 0.8."""
 MAX_LABEL_LENGTH = 255
 """Characters of a run label, a folder name (NAME_MAX on Linux and macOS)."""
 
 
-def reference_env_kwargs(env_id: str, plan: runs.Plan) -> dict:
-    """The environment keywords of the shortest-path and random rows beside ``plan``'s runs."""
-    return {**EVALUATION_ENV_KWARGS[env_id], **{key: value for key, value in plan.env_kwargs.items()
-                                                if key in TASK_LIST_ENV_KWARGS}}
+def reference_env_kwargs(env_id: str, plan: runs.Plan, trained: Sequence[runs.Run] = ()) -> dict:
+    """The environment keywords of the shortest-path and random rows beside ``plan``'s runs: the
+    evaluation's, and the task list the ``trained`` runs played (:func:`sb3_aux.runs.played_task_list`).
+
+    :raises ValueError: when the runs played different task lists
+    """
+    return {**EVALUATION_ENV_KWARGS[env_id], **runs.played_task_list(plan.env_kwargs, trained)}
 
 
 def evaluation_name(n_episodes: int, seed: int, env_kwargs: dict, n_envs: int) -> str:
@@ -486,7 +486,8 @@ def add_experiment_keys(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--distinct-goals", action="store_true",
                         help="VisNav-Real-v0 only: goals only among the goal states whose views are distinct "
                              "(sb3_aux.envs.dataset_env.view_confusion 0), for training and evaluation; runs are "
-                             "labelled <method>...-distinct")
+                             "labelled <method>...-distinct. Without it, the zoo file's goals: the default recipe's "
+                             "distinct ones where the dataset has any (distinct_goals: auto), the paper's every one")
     parser.add_argument("--no-augmentation", action="store_true",
                         help="VisNav-Real-v0 only: show the stored images as captured, without A2C-VN's crop, "
                              "contrast, brightness and noise (the environment's augment=False), for training and "
@@ -804,7 +805,10 @@ class Report:
     def references(self, env_id: str) -> dict[str, NavigationMetrics]:
         """The shortest-path and random agents' cached episodes on the experiment's task list."""
         plan = self.setup.plans[env_id]
-        name = evaluation_name(plan.eval_episodes, plan.eval_seed, reference_env_kwargs(env_id, plan), plan.eval_envs)
+        trained = [run for label in self.setup.labels.values() for run in runs.find_runs(plan.log_root, label, env_id)
+                   if run.frames == plan.frames and run.finished]
+        name = evaluation_name(plan.eval_episodes, plan.eval_seed, reference_env_kwargs(env_id, plan, trained),
+                               plan.eval_envs)
         return {title: read_stored(path) for title, path in reference_paths(plan.log_root, env_id, name).items()}
 
 

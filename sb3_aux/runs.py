@@ -788,6 +788,30 @@ def evaluate_run(
         return evaluate_navigation(model, envs, n_episodes=n_episodes, seed=seed, deterministic=deterministic)
 
 
+TASK_LIST_ENV_KWARGS = ("distinct_goals",)
+"""The run environment keywords that change the fixed task list itself, which the reference agents
+then play too; the others (rewards, image size) leave the references' episodes as they are."""
+
+
+def played_task_list(env_kwargs: Mapping[str, Any], played: Sequence[Run] = ()) -> dict[str, Any]:
+    """The task-list keywords (:data:`TASK_LIST_ENV_KWARGS`) of the runs ``played``, from their own
+    settings (:attr:`Run.training_env_kwargs`: a zoo file's ``env_kwargs`` join ``--env-kwargs``
+    there, e.g. ``distinct_goals``), else of ``env_kwargs`` (a plan's): what reference agents play
+    beside them.
+
+    :raises ValueError: when the runs played different task lists, naming two that differ
+    """
+    def task_list(kwargs: Mapping[str, Any]) -> dict[str, Any]:
+        return {key: value for key, value in kwargs.items() if key in TASK_LIST_ENV_KWARGS}
+
+    lists = [task_list(run.training_env_kwargs) for run in played]
+    other = next((index for index, kwargs in enumerate(lists) if kwargs != lists[0]), None)
+    if other is not None:
+        raise ValueError(f"the runs played different task lists ({played[0].path}: {lists[0]}; {played[other].path}: "
+                         f"{lists[other]}), so no one reference row fits them: report them apart")
+    return lists[0] if lists else task_list(env_kwargs)
+
+
 def evaluate_references(
     env_id: str, n_episodes: int, seed: int = 0, env_kwargs: Mapping[str, Any] | None = None, n_envs: int = 1
 ) -> dict[str, NavigationMetrics]:
@@ -926,9 +950,11 @@ class Plan:
         """:func:`evaluate_run` of each run on the plan's task list."""
         return [evaluate_run(run, self.eval_episodes, self.eval_seed, n_envs=self.eval_envs) for run in runs]
 
-    def references(self, env_id: str) -> dict[str, NavigationMetrics]:
-        """:func:`evaluate_references` on the plan's task list."""
-        return evaluate_references(env_id, self.eval_episodes, self.eval_seed, self.env_kwargs, self.eval_envs)
+    def references(self, env_id: str, played: Sequence[Run] = ()) -> dict[str, NavigationMetrics]:
+        """:func:`evaluate_references` on the plan's task list, or on the one the runs ``played``
+        (:func:`played_task_list`: a zoo file may choose the goals)."""
+        env_kwargs = {**self.env_kwargs, **played_task_list(self.env_kwargs, played)}
+        return evaluate_references(env_id, self.eval_episodes, self.eval_seed, env_kwargs, self.eval_envs)
 
 
 FULL_PLAN = Plan(log_root=Path("logs"), seeds=(1, 2, 3), frames=None, hyperparams={}, env_kwargs={}, eval_episodes=1000,

@@ -93,3 +93,21 @@ def confuse_one_goal(path: Path) -> tuple[int, int]:
         images = file[f"{RESOLUTION}x{RESOLUTION}/images"]
         images[data.slot_images[goal][0]] = images[data.slot_images[far][0]]
     return goal, far
+
+
+def confuse_every_goal(path: Path) -> None:
+    """Overwrite, in the compiled file at ``path``, every stored image of every goal state with the
+    first image of a state that is no goal and lies outside the goal's success region, a state of
+    its own for each image: then no goal's view is nearest to its own success region (an exact copy
+    is nearer than any other view, and no two images copy one, so no tie is left to rounding)."""
+    from sb3_aux.envs.dataset_env import prepared_dataset
+
+    data = prepared_dataset(path, RESOLUTION)
+    sources = iter(sorted(set(range(data.graph.n_states)) - set(data.goal_states.tolist())))
+    with h5py.File(path, "r+") as file:
+        images = file[f"{RESOLUTION}x{RESOLUTION}/images"]
+        for goal in data.goal_states:
+            region = set(data.graph.success_states(goal).tolist())
+            for index in data.slot_images[goal]:
+                source = next(state for state in sources if state not in region)
+                images[index] = images[data.slot_images[source][0]]

@@ -305,7 +305,7 @@ DATASET_ENV_OPTIONS = [
     ("augment", "no", ValueError, "augment must be True or False, got 'no'"),
     ("augment", 2, ValueError, "augment must be True or False, got 2"),
     ("augment", None, ValueError, "augment must be True or False, got None"),
-    ("distinct_goals", "yes", ValueError, "distinct_goals must be True or False, got 'yes'"),
+    ("distinct_goals", "yes", ValueError, "distinct_goals must be True, False or 'auto', got 'yes'"),
     ("wrong_terminate_reward", NAN, ValueError, r"wrong_terminate_reward must be a number in \[-1, 0\] \(the paper's -0.1; A2C-VN's 0\), got nan"),
     ("wrong_terminate_reward", "x", ValueError, r"wrong_terminate_reward must be a number in \[-1, 0\] .* got 'x'"),
     ("wrong_terminate_reward", INF, ValueError, "wrong_terminate_reward must be .* got inf"),

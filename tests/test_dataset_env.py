@@ -6,15 +6,15 @@ import copy
 import warnings
 
 import gymnasium as gym
-import h5py
 import numpy as np
 import pytest
 from dataset_helpers import (
-    confuse_one_goal,
     A2CVN_OFFSET,
     EMPTY_CELL,
     PARTIAL_CELL,
     RESOLUTION,
+    confuse_every_goal,
+    confuse_one_goal,
     decode_view,
     depth_metres,
     images_per_slot,
@@ -55,7 +55,8 @@ def where(observation) -> tuple[int, int, int]:
     return x, y, r
 
 
-def test_usable_cells_and_goals_follow_a2cvn(env):
+def test_usable_cells_and_goals_follow_a2cvn(a2cvn_file):
+    env = DatasetNavEnv(a2cvn_file, augment=False, verbose=0, distinct_goals=False)  # A2C-VN's goals
     usable = env.graph.usable
     assert usable.sum() == 5 * 4 - 2
     assert not usable[PARTIAL_CELL] and not usable[EMPTY_CELL]
@@ -135,26 +136,33 @@ def test_terminate_succeeds_within_0_3_m_with_the_goal_heading(env, cell, headin
     assert reward == (1.0 if success else 0.0)  # A2C-VN's reward, the default
 
 
-def test_distinct_goals_leave_out_a_goal_whose_view_matches_a_wrong_place(tmp_path):
+def test_distinct_goals_leave_out_a_goal_whose_view_matches_a_wrong_place(tmp_path, capsys):
     path = write_a2cvn_file(tmp_path / "confused.hdf5").resolve()
     goal, _ = confuse_one_goal(path)
-    every = DatasetNavEnv(path, augment=False, verbose=0)
+    every = DatasetNavEnv(path, augment=False, verbose=0, distinct_goals=False)
     distinct = DatasetNavEnv(path, augment=False, verbose=0, distinct_goals=True)
     confusion = prepared_dataset(path, RESOLUTION).view_confusion
     assert goal in every.goal_candidates and goal not in distinct.goal_candidates
     assert set(distinct.goal_candidates) == {int(g) for g in every.goal_candidates if confusion[g] == 0.0}
+    assert not every.distinct_goals and distinct.distinct_goals
+    default = DatasetNavEnv(path, augment=False)  # "auto": the distinct ones, since the file has some
+    assert default.distinct_goals and np.array_equal(default.goal_candidates, distinct.goal_candidates)
+    assert capsys.readouterr().out.rstrip().endswith(
+        f"goals: {len(distinct.goal_candidates)} of its {len(every.goal_candidates)} goal states, the distinct views)")
     drawn = set()
     for seed in range(60):
         distinct.reset(seed=seed)
         drawn.add(distinct.goal_state)
     assert drawn <= set(distinct.goal_candidates) and len(drawn) > 1
-    with pytest.raises(ValueError, match="distinct_goals must be True or False, got 'yes'"):
+    with pytest.raises(ValueError, match="distinct_goals must be True, False or 'auto', got 'yes'"):
         DatasetNavEnv(path, augment=False, verbose=0, distinct_goals="yes")
-    with h5py.File(path, "r+") as file:  # every view alike: no goal's view is nearest to its own region
-        file[f"{RESOLUTION}x{RESOLUTION}/images"][...] = 128
-    with pytest.raises(ValueError, match="has no goal state whose views are all distinct"):
+    confuse_every_goal(path)
+    with pytest.raises(ValueError, match="has no goal state whose views are all distinct .* use distinct_goals='auto' "
+                                         "or False"):
         DatasetNavEnv(path, augment=False, verbose=0, distinct_goals=True)
-    DatasetNavEnv(path, augment=False, verbose=0)  # every goal is still a goal without the option
+    default = DatasetNavEnv(path, augment=False)  # "auto" on a file without distinct views: every goal
+    assert not default.distinct_goals and np.array_equal(default.goal_candidates, every.goal_candidates)
+    assert capsys.readouterr().out.rstrip().endswith(f"goals: all {len(every.goal_candidates)} goal states)")
 
 
 def test_wrong_terminate_reward_is_configurable_and_checked(a2cvn_file):
@@ -183,11 +191,11 @@ def test_collision_reward_charges_blocked_moves_only(a2cvn_file):
             DatasetNavEnv(a2cvn_file, augment=False, verbose=0, collision_reward=bad)
 
 
-@pytest.mark.parametrize("name", ["augment", "distinct_goals"])
-def test_switches_take_booleans_only(a2cvn_file, name):
+@pytest.mark.parametrize("name, choices", [("augment", "True or False"), ("distinct_goals", "True, False or 'auto'")])
+def test_switches_take_booleans_only(a2cvn_file, name, choices):
     """A command line's "no" or "False" is a truthy string: refused, not read as True."""
     for bad in ("no", "False", 0, None):
-        with pytest.raises(ValueError, match=f"{name} must be True or False, got {bad!r}"):
+        with pytest.raises(ValueError, match=f"{name} must be {choices}, got {bad!r}"):
             DatasetNavEnv(a2cvn_file, verbose=0, **{name: bad})
 
 
@@ -330,10 +338,12 @@ IDENTITY_AUGMENTATION = {"max_crop": 0.0, "contrast": [1, 1], "brightness": [1, 
 def test_the_dataset_line_names_augmentation_ranges_other_than_a2cvn_s(a2cvn_file, capsys):
     DatasetNavEnv(a2cvn_file, augmentation={"max_crop": 0.0, "contrast": [1, 1]})
     line = capsys.readouterr().out
-    assert "using dataset" in line and line.rstrip().endswith("on-the-fly augmentation, max_crop 0.0, contrast (1, 1))")
+    assert "using dataset" in line and line.rstrip().endswith(
+        "on-the-fly augmentation, max_crop 0.0, contrast (1, 1); goals: 19 of its 22 goal states, the distinct views)")
     DatasetNavEnv(a2cvn_file, augmentation={"max_crop": 0.0, "contrast": [1, 1]})
     DatasetNavEnv(a2cvn_file, augmentation={"max_crop": 0.1})  # A2C-VN's: the plain line
-    assert capsys.readouterr().out.rstrip().endswith(", on-the-fly augmentation)")  # printed once each
+    assert capsys.readouterr().out.rstrip().endswith(", on-the-fly augmentation; goals: 19 of its 22 goal states, "
+                                                     "the distinct views)")  # printed once each
 
 
 @pytest.mark.parametrize("brightness", [1.0, 1.2])

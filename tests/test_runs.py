@@ -141,7 +141,8 @@ def write_finished_run(path: Path, env_id: str, seed: int, n_timesteps: int, tra
     (path / env_id / "args.yml").write_text(yaml.dump(args))
     config = {"aux_tasks": "ours", "n_timesteps": float(n_timesteps)}
     if configuration != "before the recipe":
-        config["curriculum"] = yaml.safe_load(conf_file.read_text())[env_id]["curriculum"]
+        entry = yaml.safe_load(conf_file.read_text())[env_id]
+        config.update({key: entry[key] for key in ("curriculum", "env_kwargs") if key in entry})
     (path / env_id / "config.yml").write_text(yaml.dump(config))
     with zipfile.ZipFile(path / f"{env_id}.zip", "w") as archive:  # SB3's save format: JSON under "data"
         archive.writestr("data", json.dumps({"num_timesteps": trained}))
@@ -812,6 +813,22 @@ def test_environment_flags_set_every_run_s_env_kwargs_and_label():
     assert experiments.reference_env_kwargs(REAL, plan) == {"distinct_goals": True}
     assert experiments.reference_env_kwargs(HOUSE, dataclasses.replace(plan, env_kwargs={"resolution": 48})) == {
         "house_split": "evaluation"}
+
+
+def test_the_reference_rows_play_the_goals_the_runs_played_whichever_file_chose_them(tmp_path):
+    """The zoo files choose the goals (the recipe's "auto", the paper's every goal, their env_kwargs),
+    where the experiment names none: the references follow the runs' own settings, not the plan's."""
+    budget = PAPER_TRAINING_FRAMES[REAL]
+    for configuration in ("recipe", "paper"):
+        write_finished_run(tmp_path / configuration / "ours" / "aux_a2c" / f"{REAL}_1", REAL, 1, budget, trained=budget,
+                           configuration=configuration)
+    (recipe,), (paper,) = runs.find_runs(tmp_path / "recipe"), runs.find_runs(tmp_path / "paper")
+    plan = runs.Plan(log_root=tmp_path, seeds=(1,), frames=budget, hyperparams={}, eval_episodes=3, env_kwargs={})
+    assert experiments.reference_env_kwargs(REAL, plan, [recipe]) == {"distinct_goals": "auto"}
+    assert experiments.reference_env_kwargs(REAL, plan, [paper, paper]) == {"distinct_goals": False}
+    assert experiments.reference_env_kwargs(REAL, plan) == {}  # no runs: the plan's, the environment's default
+    with pytest.raises(ValueError, match="the runs played different task lists .*'auto'.*False.*report them apart"):
+        experiments.reference_env_kwargs(REAL, plan, [recipe, paper])
 
 
 @pytest.mark.parametrize("key, value, message", [

@@ -33,6 +33,7 @@ from sb3_aux.aux_tasks import AUX_TASK_PRESETS, resolve_aux_tasks
 from sb3_aux.cli import main
 from sb3_aux.common import resume
 from sb3_aux.common.callbacks import CurriculumCallback
+from sb3_aux.envs.dataset_env import DatasetNavEnv
 from sb3_aux.zoo import (
     ALGO_NAME,
     METHODS,
@@ -84,13 +85,19 @@ def test_one_file_per_method_and_configuration_with_table1_values():
             # The same learner; the paper's reward and no schedule of the recipe's.
             assert ({k: v for k, v in recipe[env_id].items() if k not in RECIPE_KEYS}
                     == {k: v for k, v in paper[env_id].items() if k not in RECIPE_KEYS})
-            assert paper[env_id]["env_kwargs"] == {"wrong_terminate_reward": -0.1}
+            # The dataset's goals: the paper's every one, the recipe's distinct ones where there are any.
+            dataset = env_id == "VisNav-Real-v0"
+            assert paper[env_id]["env_kwargs"] == {"wrong_terminate_reward": -0.1, **({"distinct_goals": False} if dataset else {})}
             assert [paper[env_id][key] for key in RECIPE_KEYS[:3]] == [None, None, None]
-            assert "env_kwargs" not in recipe[env_id] and "callback" not in recipe[env_id]
-        # The dataset's recipe is AuxA2C's defaults, spelled out (the one-liner trains what the command does).
+            assert recipe[env_id].get("env_kwargs") == ({"distinct_goals": "auto"} if dataset else None)
+            assert "callback" not in recipe[env_id]
+        # The dataset's recipe is AuxA2C's and the environment's defaults, spelled out (the one-liner
+        # trains what the command does).
         assert {key: recipe["VisNav-Real-v0"][key] for key in RECIPE_KEYS[:3]} == {
             "curriculum": defaults["curriculum"].default, "augmentation_start": list(defaults["augmentation_start"].default),
             "learning_rate_drops": [list(drop) for drop in defaults["learning_rate_drops"].default]}
+        assert recipe["VisNav-Real-v0"]["env_kwargs"] == {
+            "distinct_goals": inspect.signature(DatasetNavEnv).parameters["distinct_goals"].default}
 
 
 @pytest.mark.parametrize("paper", [False, True])

@@ -65,6 +65,11 @@ VisNav-Real-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
+  # Goals among the distinct goal views where the dataset has any (56 of the bundled file's 106;
+  # every goal of a file without, such as the tests' small grid): the environment's default, spelled
+  # out. A goal whose view is nearest in pixels to a wrong place slows the learning of every other
+  # goal (docs/AUX_A2C.md, "The default recipe").
+  env_kwargs: {distinct_goals: auto}
   replay_batch_size: 16
   replay_batching: per_task
   learning_starts: 32000

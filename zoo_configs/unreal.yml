@@ -58,6 +58,11 @@ VisNav-Real-v0:
   vf_coef: 0.5
   max_grad_norm: 0.5
   replay_buffer_size: 2000
+  # Goals among the distinct goal views where the dataset has any (56 of the bundled file's 106;
+  # every goal of a file without, such as the tests' small grid): the environment's default, spelled
+  # out. A goal whose view is nearest in pixels to a wrong place slows the learning of every other
+  # goal (docs/AUX_A2C.md, "The default recipe").
+  env_kwargs: {distinct_goals: auto}
   # The default recipe's schedules (AuxA2C's defaults, spelled out): a success gate from tau 0.1, up 0.1
   # whenever 500 training episodes at the current tau succeed at 0.7 (sections 45-49), and at tau 1 by
   # half the frames at the latest (docs/AUX_A2C.md's small grid); the images as stored until the gate

@@ -60,6 +60,7 @@ VisNav-Real-v0:
   # The paper's reward and no schedule of the default recipe's (AuxA2C's defaults since it):
   env_kwargs:
     wrong_terminate_reward: -0.1
+    distinct_goals: false  # A2C-VN's goals: every state facing a wall or edge
   curriculum: null
   augmentation_start: null
   learning_rate_drops: null
