@@ -61,8 +61,9 @@ def _assert_same_parameters(a: AuxA2C, b: AuxA2C) -> None:
 
 def test_defaults_are_the_papers_learner_with_the_default_recipe(room_dataset) -> None:  # noqa: F811
     model = AuxA2C("NavPolicy", "VisNav-Real-v0", env_kwargs=room_env_kwargs(room_dataset), device="cpu")
-    assert model.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "full_difficulty_by": 0.5}
-    assert model.augmentation_start == ["curriculum", 0.8] and model.learning_rate_drops == [[0.75, 0.5]]
+    assert model.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "hold_until": 0.2,
+                                "full_difficulty_by": 0.4}
+    assert model.augmentation_start == ["curriculum", 0.5] and model.learning_rate_drops == [[0.6, 0.5]]
     assert model.env.get_attr("wrong_terminate_reward") == [0.0] * 16  # A2C-VN's, the environments' default
     assert model.n_envs == 16 and model.n_steps == 20
     assert (model.gamma, model.ent_coef, model.vf_coef, model.max_grad_norm) == (0.99, 0.001, 0.5, 0.5)
@@ -151,7 +152,7 @@ def test_learning_rate_drops_multiply_the_rate_once_their_share_of_the_frames_is
     ({"curriculum": 0.1}, "curriculum must be a dict of SuccessGatedCurriculumCallback options"),
     ({"augmentation_start": 1.5}, "augmentation_start ('curriculum', a fraction of the frames to train, or the two in a list) "
                                   "must be a number in [0, 1], got 1.5"),
-    ({"curriculum": None, "augment": True}, "augmentation_start=['curriculum', 0.8] waits for the curriculum, and curriculum is None"),
+    ({"curriculum": None, "augment": True}, "augmentation_start=['curriculum', 0.5] waits for the curriculum, and curriculum is None"),
     ({"curriculum": {"augment_by": 0.5}}, "curriculum: unknown option(s) ['augment_by']"),
     ({"curriculum": None, "augmentation_start": "curriculum"},
      "augmentation_start='curriculum' waits for the curriculum, and curriculum is None"),
@@ -496,8 +497,9 @@ def test_a_model_saved_before_the_default_recipe_loads_without_its_schedules(roo
     model = small_learner(room_dataset, "paac", augment=True)
     model.save(tmp_path / "model.zip")
     loaded = AuxA2C.load(tmp_path / "model.zip", device="cpu")
-    assert loaded.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "full_difficulty_by": 0.5}
-    assert loaded.augmentation_start == ["curriculum", 0.8] and loaded.learning_rate_drops == [[0.75, 0.5]]
+    assert loaded.curriculum == {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "hold_until": 0.2,
+                                 "full_difficulty_by": 0.4}
+    assert loaded.augmentation_start == ["curriculum", 0.5] and loaded.learning_rate_drops == [[0.6, 0.5]]
     # The same zip as an older sb3-aux wrote it: no schedule options among the saved attributes.
     with zipfile.ZipFile(tmp_path / "model.zip") as source, zipfile.ZipFile(tmp_path / "old.zip", "w") as target:
         for item in source.infolist():

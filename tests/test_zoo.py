@@ -152,7 +152,7 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     assert main([
         "train", "--method", "ours", "--env", "VisNav-Real-v0", "-n", "40", "-f", str(logs), "--seed", "1",
         "--eval-freq", "-1", "--log-interval", "1", "-tb", str(tensorboard), "-params", *TINY_LEARNER,
-        "aux_weights:{'depth_prediction': 0.2}", "augmentation_start:['curriculum', 0.8]",  # the default recipe,
+        "aux_weights:{'depth_prediction': 0.2}", "augmentation_start:['curriculum', 0.5]",  # the default recipe,
         "--env-kwargs", *zoo_env_kwargs(room_dataset), "augment:True",           # on augmenting environments
     ]) == 0
     run = logs / "aux_a2c" / "VisNav-Real-v0_1"  # rl-zoo3's -f layout
@@ -168,14 +168,14 @@ def test_train_evaluate_enjoy_end_to_end(room_dataset, tmp_path, capsys):  # noq
     model = AuxA2C.load(run / "VisNav-Real-v0.zip", device="cpu")
     assert model.num_timesteps == 40 and model.n_envs == 2
     assert model.aux_task_config == resolve_aux_tasks("ours", {"depth_prediction": 0.2})
-    # The default recipe's schedules ran: tau on the deadline's ramp to 1 at half the frames (no window of 500
-    # episodes yet), and the images as stored (augmented once the gate opens at tau 1, or from 32 frames).
+    # The default recipe's schedules ran: tau held at 0.1 for 8 frames, then on the deadline's ramp to 1 at 16 (no
+    # window of 500 episodes yet), and the images as stored, augmented from 20 frames (the gate never opened at tau 1).
     (events,) = (tensorboard / "VisNav-Real-v0").glob("AuxA2C_1")
     accumulator = EventAccumulator(str(events))
     accumulator.Reload()
     complexities = [event.value for event in accumulator.Scalars("curriculum/complexity")]
-    assert complexities == pytest.approx([0.1, 0.5, 1.0, 1.0])  # rollouts at 0, 10, 20 and 30 of 40 frames
-    assert [event.value for event in accumulator.Scalars("augmentation/on")] == [0.0, 0.0, 0.0, 0.0]
+    assert complexities == pytest.approx([0.1, 0.3, 1.0, 1.0])  # rollouts at 0, 10, 20 and 30 of 40 frames
+    assert [event.value for event in accumulator.Scalars("augmentation/on")] == [0.0, 0.0, 1.0, 1.0]
 
     out = tmp_path / "eval" / "ours"
     capsys.readouterr()

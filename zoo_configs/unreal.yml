@@ -63,13 +63,13 @@ VisNav-Real-v0:
   # out. A goal whose view is nearest in pixels to a wrong place slows the learning of every other
   # goal (docs/AUX_A2C.md, "The default recipe").
   env_kwargs: {distinct_goals: auto}
-  # The default recipe's schedules (AuxA2C's defaults, spelled out): a success gate from tau 0.1, up 0.1
-  # whenever 500 training episodes at the current tau succeed at 0.7 (sections 45-49), and at tau 1 by
-  # half the frames at the latest (docs/AUX_A2C.md's small grid); the images as stored until the gate
-  # opens at tau 1, augmented after (sections 43-46, 49-54), and from 80% of the frames at the latest
-  # (the dataset's confusable goals hold the training success below the gate's 0.7, sections 39-40);
-  # half the learning rate for the last quarter (sections 53-54, 61). The reward of a wrong terminate is the environments'
+  # The default recipe's schedules (AuxA2C's defaults, spelled out; section 75 as one run): tau 0.1 for
+  # the first fifth of the frames, then a success gate, up 0.1 whenever 500 training episodes at the
+  # current tau succeed at 0.7 (sections 45-49), and at tau 1 by two fifths at the latest
+  # (docs/AUX_A2C.md's small grid); the images as stored until the gate opens at tau 1, augmented after
+  # (sections 43-46, 49-54), and from half the frames at the latest; half the learning rate for the
+  # last two fifths (sections 53-54, 61, 75). The reward of a wrong terminate is the environments'
   # default, A2C-VN's 0 (sections 1-4).
-  curriculum: {start: 0.1, step: 0.1, threshold: 0.7, window: 500, full_difficulty_by: 0.5}
-  augmentation_start: [curriculum, 0.8]
-  learning_rate_drops: [[0.75, 0.5]]
+  curriculum: {start: 0.1, step: 0.1, threshold: 0.7, window: 500, hold_until: 0.2, full_difficulty_by: 0.4}
+  augmentation_start: [curriculum, 0.5]
+  learning_rate_drops: [[0.6, 0.5]]

@@ -54,26 +54,28 @@ SelfAuxA2C = TypeVar("SelfAuxA2C", bound="AuxA2C")
 
 DEFAULT_N_ENVS = 16
 """Environments built for an environment id (Table 1)."""
-DEFAULT_CURRICULUM: dict[str, Any] = {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "full_difficulty_by": 0.5}
-"""The default recipe's curriculum (docs/AUX_A2C.md): tau from 0.1, up 0.1 each time 500 training
-episodes at the current tau succeed at 0.7 or more (LOG sections 45-49), and no later than a
-ramp that reaches full difficulty at half the frames (on small grids the gate alone held tau below 1
-for 90% of a run, docs/AUX_A2C.md)."""
+DEFAULT_CURRICULUM: dict[str, Any] = {"start": 0.1, "step": 0.1, "threshold": 0.7, "window": 500, "hold_until": 0.2,
+                                      "full_difficulty_by": 0.4}
+"""The default recipe's curriculum (docs/AUX_A2C.md): tau held at 0.1 for the first fifth of the frames,
+so that the learner masters the easiest tasks before any rise (on the dataset's distinct goals the
+gate then opened level after level, LOG section 75; without a hold the deadline's ramp drove tau), then
+up 0.1 each time 500 training episodes at the current tau succeed at 0.7 or more (sections 45-49),
+and no later than a ramp that reaches full difficulty at two fifths of the frames (on small grids the
+gate alone held tau below 1 for 90% of a run, docs/AUX_A2C.md)."""
 AFTER_CURRICULUM = "curriculum"
 """``augmentation_start`` for images augmented once the curriculum's gate opens at full difficulty."""
-DEFAULT_AUGMENTATION_START = (AFTER_CURRICULUM, 0.8)
+DEFAULT_AUGMENTATION_START = (AFTER_CURRICULUM, 0.5)
 """The default recipe shows the images as stored until the learner masters full difficulty on them,
-augmented ones after (LOG 43-46 and 50-54), and from 80% of the frames at the latest: on the bundled
-dataset, where a confusable share of the goal views holds the training success rate near 0.6 (LOG
-39-40), the gate's 0.7 at full difficulty had not come after 4M frames, and runs trained on the stored
-images only were evaluated on augmented ones."""
+augmented ones after (LOG 43-46 and 50-54), and from half the frames at the latest, so that the
+learner has half the run on the images it is evaluated on (section 75); a task whose training
+success stays below the gate's 0.7 at full difficulty would otherwise never see them."""
 DEFAULT_LEARNING_RATE = 1.4e-3
 """The default recipe's initial learning rate, twice Table 1's 7e-4: with 7e-4 the small grid of
 docs/AUX_A2C.md was still learning at 200k frames (0.66-0.77 on three seeds with AVX-512 kernels),
 with 1.4e-3 every seed passed 0.8 by 200k on both kernel sets."""
-DEFAULT_LEARNING_RATE_DROPS = ((0.75, 0.5),)
-"""The default recipe halves the learning rate for the last quarter of the frames (LOG 53-54, 61:
-the last 1M of 4M)."""
+DEFAULT_LEARNING_RATE_DROPS = ((0.6, 0.5),)
+"""The default recipe halves the learning rate for the last two fifths of the frames (LOG 53-54, 61:
+the last 1M of 4M; section 75: the last 2M of 5M, after which the success rate rose most)."""
 SCHEDULE_OPTIONS = ("curriculum", "augmentation_start", "learning_rate_drops")
 """The default recipe's schedules: a model saved before they existed trained without them."""
 
@@ -455,18 +457,18 @@ class AuxA2C(A2C):
         the length of the run); None disables it
     :param learning_rate_drops: ``[[progress, factor], ...]``: once that fraction of the ``learn``
         call's frames is trained, the learning rate is further multiplied by ``factor`` (the default
-        ``[[0.75, 0.5]]``: half for the last quarter); None: no drops
+        ``[[0.6, 0.5]]``: half for the last two fifths); None: no drops
     :param curriculum: options of the :class:`~sb3_aux.common.callbacks.SuccessGatedCurriculumCallback`
-        that every ``learn`` call runs (the default: tau from 0.1, up 0.1 whenever 500 training
-        episodes at the current tau succeed at 0.7, and at full difficulty by half the frames at the
-        latest); applied to environments with
+        that every ``learn`` call runs (the default: tau 0.1 for the first fifth of the frames, then
+        up 0.1 whenever 500 training episodes at the current tau succeed at 0.7, and at full
+        difficulty by two fifths of the frames at the latest); applied to environments with
         ``set_complexity`` (the sb3-aux envs), others are left at their own difficulty. None: no
         curriculum (e.g. to give a ``CurriculumCallback`` of your own, as the paper's configuration does)
     :param augmentation_start: when the environments start to show augmented images, the images as
         stored before: ``"curriculum"`` once the curriculum's gate opens at full difficulty (its last
         level), a fraction of the ``learn`` call's frames (an
         :class:`~sb3_aux.common.callbacks.AugmentationScheduleCallback`), or both,
-        ``["curriculum", fraction]``: whichever comes first (the default ``("curriculum", 0.8)``).
+        ``["curriculum", fraction]``: whichever comes first (the default ``("curriculum", 0.5)``).
         Applied to environments with
         ``set_augment`` (``VisNav-Real-v0``), others are left as they are. None: the environments'
         own ``augment`` throughout
