@@ -10,8 +10,8 @@ An experiment is a YAML file (``experiments/``, the log's blocks under ``experim
 methods, seeds, environments, budget, schedules, hyperparameters and evaluation, each a key
 (``python benchmarks/reproduce_paper.py --help`` lists them), e.g.::
 
-    section: recipe-5m            # the block of the results file it writes
-    log_root: runs/recipe
+    section: table3               # the block of the results file it writes
+    log_root: runs/table3
     recipe: true                  # the default recipe (zoo_configs/), not the paper's configuration
     envs: [VisNav-Real-v0]
     methods: [paac, unreal, a2c_vn, ours]

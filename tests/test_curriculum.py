@@ -192,14 +192,15 @@ class _RolloutStarts(BaseCallback):
 
 
 def test_the_learner_runs_the_default_recipes_schedules_itself(room_dataset) -> None:  # noqa: F811
-    model = small_learner(room_dataset, "paac", augment=True)  # the defaults: a success gate from tau 0.1 due at
-    # tau 1 by half the frames, and the images of augmenting environments as stored until it opens at tau 1, or
-    # until 80% of the frames. Rollouts start at 0, 10, 20, 30 and 40 frames of 50: the ramp is due at 0.1,
-    # 0.1 + 9 x 10/25 -> 0.4, 0.1 + 9 x 20/25 -> 0.8, and 1; augmented from 40 frames.
+    model = small_learner(room_dataset, "paac", augment=True)  # the defaults: tau 0.1 held for a fifth of the
+    # frames, then a success gate due at tau 1 by two fifths, and the images of augmenting environments as stored
+    # until it opens at tau 1, or until half the frames. Rollouts start every 10 frames of 100: held to 20, then the
+    # ramp is due at 0.1 + 9 x 10/20 -> 0.5 at 30 and 1 at 40; augmented from 50.
     starts = _RolloutStarts()
-    model.learn(50, callback=starts)
+    model.learn(100, callback=starts)
+    expected = [(0.1, False)] * 3 + [(0.5, False), (1.0, False)] + [(1.0, True)] * 5
     assert starts.seen == [(pytest.approx(tau), augmented)  # no 500 episodes yet: the ramp and the deadline alone
-                           for tau, augmented in ((0.1, False), (0.4, False), (0.8, False), (1.0, False), (1.0, True))]
+                           for tau, augmented in expected]
     assert model.logger.name_to_value["curriculum/complexity"] == pytest.approx(1.0)
     assert model.logger.name_to_value["augmentation/on"] == 1.0
 
@@ -262,7 +263,7 @@ def test_the_learner_refuses_a_second_curriculum_or_augmentation_schedule(room_d
 
 @pytest.mark.parametrize("built, message", [
     ({"complexity": 0.3}, r"built with complexity=\[0.3\], which AuxA2C's curriculum=.* give curriculum=None"),
-    ({"augment": False}, r"built with augment=\[False\], which AuxA2C's augmentation_start=\['curriculum', 0.8\] would "
+    ({"augment": False}, r"built with augment=\[False\], which AuxA2C's augmentation_start=\['curriculum', 0.5\] would "
                          r"override; give augmentation_start=None \(YAML: augmentation_start: null\)")])
 def test_the_learner_refuses_to_override_how_the_environments_were_built(room_dataset, built, message) -> None:  # noqa: F811
     model = AuxA2C("NavPolicy", "VisNav-Real-v0", aux_tasks="paac", n_envs=2, n_steps=5, device="cpu",

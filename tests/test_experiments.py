@@ -32,10 +32,10 @@ def test_the_recipe_file_holds_what_its_runs_train(reproduce_paper):
     recipe = parsed(reproduce_paper, ["--experiment", str(ROOT / "experiments" / "table3-recipe.yml")])
     assert {key: recipe[key] for key in ("section", "log_root", "recipe", "envs", "methods", "seeds", "method_seeds",
                                           "frames", "checkpoint_frames", "checkpoint_eval", "threads", "robustness_eval")} == {
-        "section": "recipe-5m", "log_root": Path("runs/recipe"), "recipe": True, "envs": ["VisNav-Real-v0"],
+        "section": "table3", "log_root": Path("runs/table3"), "recipe": True, "envs": ["VisNav-Real-v0"],
         "methods": ["paac", "unreal", "a2c_vn", "ours"], "seeds": [1, 2], "method_seeds": {"paac": (1,), "unreal": (1,)},
         "frames": 5e6, "checkpoint_frames": 250_000, "checkpoint_eval": [200.0, 1.0], "threads": 1,
-        "robustness_eval": {"distinct_goals": True}}
+        "robustness_eval": {"distinct_goals": False}}
     assert recipe["hyperparams"] == recipe["method_hyperparams"] == {} and recipe["curriculum"] is None
 
 
