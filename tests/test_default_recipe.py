@@ -6,12 +6,12 @@ CPU thread at 48 px it takes 6-10 minutes).
 The readings play 200 episodes of the environment as the command builds it (full difficulty, A2C-VN's
 augmented images: the environment's defaults) with the policy's sampled actions, every 25k frames;
 training stops at the first reading of 0.8 or more.
-On torch's AVX-512 kernels seed 1 read 0.415 / 0.575 / 0.935 at 125k / 150k / 175k frames in
-session 53 and 0.645 / 0.725 / 0.83 in session 56 (6ef9a32's hand-written LSTM backward rounds
-differently from autograd's and moved its trajectory, docs/AUX_A2C.md); on
-its AVX2 ones it read 0.695 / 0.865 at 125k / 150k (docs/AUX_A2C.md, "The default recipe": a seed
-follows another trajectory on each kernel set). A change to the learner or the recipe that slows it
-fails here. With Table 1's learning rate (7e-4, the recipe before) it read 0.66 at 200k on AVX-512.
+With the default recipe since session 60 (the chain's schedule at 1.4e-3) seed 1 reads 0.435 / 0.425 /
+0.535 / 0.74 / 0.845 at 100k / 125k / 150k / 175k / 200k frames on torch's AVX-512 kernels (CI's);
+on its AVX2 ones (a seed follows another trajectory on each kernel set) 0.495 at 200k, and the
+schedule passes on three trajectories of five (docs/AUX_A2C.md, "The default recipe"). The default
+before it passed on seven of seven. A change to the learner or the recipe that slows it fails here.
+With Table 1's learning rate (7e-4) the chain's schedule read 0.475 at 200k on AVX-512.
 """
 
 from __future__ import annotations
