@@ -72,7 +72,9 @@ success stays below the gate's 0.7 at full difficulty would otherwise never see 
 DEFAULT_LEARNING_RATE = 1.4e-3
 """The default recipe's initial learning rate, twice Table 1's 7e-4: with 7e-4 the small grid of
 docs/AUX_A2C.md was still learning at 200k frames (0.66-0.77 on three seeds with AVX-512 kernels),
-with 1.4e-3 every seed passed 0.8 by 200k on both kernel sets."""
+with 1.4e-3 every seed passed 0.8 by 200k on both kernel sets under the schedules before session 60,
+and three trajectories of five under today's. On the bundled dataset 7e-4 trains better (LOG
+sections 75-76)."""
 DEFAULT_LEARNING_RATE_DROPS = ((0.6, 0.5),)
 """The default recipe halves the learning rate for the last two fifths of the frames (LOG 53-54, 61:
 the last 1M of 4M; section 75: the last 2M of 5M, after which the success rate rose most)."""
